@@ -200,7 +200,7 @@ class MonorailTrackBeamParams:
     t_bottom_m: float = 0.030
     t_web_m: float = 0.024
     drive_offset_m: float = 0.28
-    guide_height_m: float = 0.30
+    guide_height_m: float = 0.90
     added_mass_kg_per_m: float = 150.0
     frame_width_m: float = 0.20
     frame_thickness_m: float = 0.020
@@ -220,7 +220,9 @@ class MonorailTrackBeamParams:
                 "t_web_m": "published: 24 mm webs of a 25 m steel box track beam (issue 3)",
                 "drive_offset_m": "estimate: middle of the clear running flange between slot "
                 "edge and web (seed 003 sec. 5.2 varies this distance)",
-                "guide_height_m": "estimate: guide-tyre axle height above the running surface",
+                "guide_height_m": "estimate: guide-tyre contact height above the running "
+                "surface, on the upper webs; the same value as the vehicle's "
+                "SMSParameters.guide_height_m (vehicles/suspended_monorail_params.py)",
                 "added_mass_kg_per_m": "estimate: stiffeners, conductor rails, cables, coating "
                 "(~15 % of the plate mass)",
                 "frame_width_m": "estimate: external transverse stiffening frames",

@@ -180,13 +180,23 @@ def build_irregularity(cfg: IrregularityConfig, base_dir, start_m: float, end_m:
         wavelength_max_m=min(cfg.wavelength_max_m, length / 2),
         start_m=start_m,
     )
-    left = irr.generate_profile(cfg.psd, seed=cfg.seed, **kwargs)
-    right = (
-        left
-        if cfg.same_left_right
-        else irr.generate_profile(cfg.psd, seed=cfg.seed + 1_000_003, **kwargs)
+
+    def pair(psd: str, seed: int):
+        left = irr.generate_profile(psd, seed=seed, **kwargs)
+        right = (
+            left
+            if cfg.same_left_right
+            else irr.generate_profile(psd, seed=seed + 1_000_003, **kwargs)
+        )
+        return left, right
+
+    left, right = pair(cfg.psd, cfg.seed)
+    lat_left = lat_right = None
+    if cfg.lateral_psd:
+        lat_left, lat_right = pair(cfg.lateral_psd, cfg.seed + 2_000_029)
+    return irr.TrackIrregularity(
+        vertical_left=left, vertical_right=right, lateral_left=lat_left, lateral_right=lat_right
     )
-    return irr.TrackIrregularity(vertical_left=left, vertical_right=right)
 
 
 def _unit_suffix(dof: str, kind: str) -> str:

@@ -146,10 +146,15 @@ class ContactConfig:
 
 @dataclass(frozen=True)
 class IrregularityConfig:
-    """Vertical track irregularity."""
+    """Track irregularity: vertical profile of the running surfaces and, for 3D (multibody)
+    vehicles, an optional lateral (alignment) profile of the side faces the guide and
+    stabilizing tyres run on."""
 
     kind: str = choice("irregularity source", ("none", "psd", "measured"), "none")
     psd: str = value("PSD name (see `vbi psd`)", "fra_class_5")
+    lateral_psd: str = value(
+        "PSD of the side faces' lateral (alignment) profile, 3D vehicles only; '' for none", ""
+    )
     seed: int = value("random seed of the phases", 1, ge=0)
     wavelength_min_m: float = positive("shortest wavelength [m]", 1.0)
     wavelength_max_m: float = positive("longest wavelength [m]", 80.0)
@@ -353,11 +358,24 @@ def validate(scenario: Scenario) -> None:
             )
         from vbi.track.irregularity import psd_names
 
-        if irr.psd not in psd_names():
+        for key in ("psd", "lateral_psd"):
+            name = getattr(irr, key)
+            if (name or key == "psd") and name not in psd_names():
+                raise ScenarioError(
+                    f"irregularity.{key} = {name!r} is not a known PSD: use one of "
+                    + ", ".join(psd_names())
+                )
+        if irr.lateral_psd and v.kind not in MULTIBODY_VEHICLES:
             raise ScenarioError(
-                f"irregularity.psd = {irr.psd!r} is not a known PSD: use one of "
-                + ", ".join(psd_names())
+                f"irregularity.lateral_psd = {irr.lateral_psd!r} needs a 3D vehicle with side "
+                f"faces (vehicle.kind in {sorted(MULTIBODY_VEHICLES)}); got vehicle.kind = "
+                f"{v.kind!r}"
             )
+    if irr.kind == "measured" and irr.lateral_psd:
+        raise ScenarioError(
+            f"irregularity.lateral_psd = {irr.lateral_psd!r} applies to irregularity.kind = "
+            "'psd' only (a measured run reads its profiles from files)"
+        )
     if irr.kind == "measured" and not irr.file:
         raise ScenarioError("irregularity.file is required when irregularity.kind = 'measured'")
     sim = scenario.simulation

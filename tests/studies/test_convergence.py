@@ -77,6 +77,46 @@ def test_vehicle_changes_little_with_modes(modes_table):
     assert spread < 0.05, f"bogie acceleration varies {spread:.2%} over {list(resolved)} modes"
 
 
+FLOOR_V = "car_body_floor_max_abs_vertical_acceleration_mps2"
+FLOOR_L = "car_body_floor_max_abs_lateral_acceleration_mps2"
+
+
+@pytest.fixture(scope="module")
+def train_modes_table():
+    # Seed 003 sec. 3.1: the empty two-car train at 40 km/h on the straight 3 x 25 m line with
+    # irregularity, the lead car across the first span (5 s).
+    sc = load_scenario(EXAMPLES / "sms_straight_empty_40kmh.toml").replace(
+        **{"bridge.n_modes": 80, "simulation.output_rate_hz": 250.0}
+    )
+    table = mode_count_study(
+        sc, n_modes=MODES, duration_s=5.0, quantities=(DISP, ACC, FLOOR_V, FLOOR_L, TYRE)
+    )
+    print("\n" + table.T.to_string(float_format=lambda x: f"{x:.5g}"))
+    return table
+
+
+def test_train_bridge_converges_while_the_vehicle_changes_little(train_modes_table):
+    t = train_modes_table
+    for q in (DISP, ACC):
+        assert _rel(t, q, 65, 80) < 0.01, f"{q}: 65 -> 80 modes changes {_rel(t, q, 65, 80):.2%}"
+        assert _rel(t, q, 5, 80) > 0.5  # 5 modes miss the span's vertical bending (mode 7)
+    # Seed 003 sec. 3.1: the driving-tyre force and the car body hardly depend on the modes
+    # kept. The peak tyre force: within 5 % of 80 modes at every count (measured: 4.9 % at 10
+    # modes, 1.6 % at 5, <= 1.2 % from 20 on). The car body's lateral
+    # floor acceleration: within 5 % once the basis holds the span's vertical bending (the
+    # line's first six modes are lateral and longitudinal; vertical bending from mode 7,
+    # 4.46 Hz, so 5 modes leave the deck vertically rigid).
+    tyre = t[TYRE]
+    assert np.all(np.abs(tyre / tyre.loc[80] - 1.0) < 0.05)
+    lat = t.loc[t.index >= 10, FLOOR_L]
+    assert (lat.max() - lat.min()) / lat.loc[80] < 0.05
+    # Deviation from the paper, kept visible: the car body's vertical floor acceleration changes
+    # 17 % between 20 and 40 modes (bridge acceleration 3 %): our car body follows the deck's
+    # vibration more than the paper's (estimated secondary suspension, smoother stand-in
+    # irregularity). It does converge: within 5 % from 40 modes on.
+    assert _rel(t, FLOOR_V, 40, 80) < 0.05 and _rel(t, FLOOR_V, 65, 80) < 0.01
+
+
 @pytest.mark.parametrize("q", [DISP, ACC])
 def test_rk3_fixed_step_converges_at_third_order(steps_table, q):
     assert list(steps_table.index) == [4e-3, 2e-3, 1e-3, 5e-4]

@@ -58,6 +58,14 @@ def _with(table: str, key: str, value, base=None) -> dict:
             _with("irregularity", "psd", "us_level_9", _with("irregularity", "kind", "psd")),
             "irregularity.psd = 'us_level_9' is not a known PSD",
         ),
+        (
+            _with("irregularity", "lateral_psd", "fra_9", _with("irregularity", "kind", "psd")),
+            "irregularity.lateral_psd = 'fra_9' is not a known PSD",
+        ),
+        (  # the 1D wheel-track contact has no side faces
+            _with("irregularity", "lateral_psd", "iso8608_a", _with("irregularity", "kind", "psd")),
+            "irregularity.lateral_psd = 'iso8608_a' needs a 3D vehicle with side faces",
+        ),
         (_with("vehicle", "kind", "tram"), "vehicle.kind = 'tram' is not allowed"),
         (
             _with("contact", "law", "hertz", _with("contact", "stiffness_N_per_m", 1e6)),
@@ -100,3 +108,40 @@ def test_replace_checks_values():
     assert sc.replace(**{"vehicle.speed_kmh": 60.0}).vehicle.speed_mps == pytest.approx(60 / 3.6)
     with pytest.raises(ScenarioError, match="vehicle.speed_kmh"):
         sc.replace(**{"vehicle.speed_kmh": -1.0})
+
+
+def test_lateral_profile_has_the_alignment_spectrum_and_its_own_phases():
+    # The side faces' alignment profile: variance = the band integral of its PSD (sec. 3 of
+    # vbi.track.psd), independent of the vertical profile (different phases), and left =
+    # right unless the surfaces are independent.
+    import numpy as np
+
+    from vbi.diagram import build_irregularity
+    from vbi.scenario import IrregularityConfig
+    from vbi.track.psd import band_variance
+
+    cfg = IrregularityConfig(
+        kind="psd",
+        psd="german_low_interference",
+        lateral_psd="german_low_interference_alignment",
+        wavelength_min_m=1.0,
+        wavelength_max_m=50.0,
+        spacing_m=0.1,
+        seed=7,
+    )
+    variances = []
+    for seed in range(8):
+        irr = build_irregularity(cfg.__class__(**{**cfg.__dict__, "seed": seed}), ".", 0.0, 2000.0)
+        assert irr.lateral_left is irr.lateral_right
+        lat, ver = irr.lateral_left.elevation_m, irr.vertical_left.elevation_m
+        assert abs(np.corrcoef(lat, ver)[0, 1]) < 0.2
+        variances.append(lat.var())
+    want = band_variance(
+        "german_low_interference_alignment", wavelength_min_m=1.0, wavelength_max_m=50.0
+    )
+    assert np.mean(variances) == pytest.approx(want, rel=0.1)
+    two = build_irregularity(
+        cfg.__class__(**{**cfg.__dict__, "same_left_right": False}), ".", 0, 500
+    )
+    assert two.lateral_left is not two.lateral_right
+    assert np.abs(two.lateral_left.elevation_m - two.lateral_right.elevation_m).max() > 0

@@ -141,28 +141,37 @@ def test_curve_outer_driving_tyres_unload_and_inner_ones_load(curve_run):
 
 
 def test_iwtcm_gives_larger_dynamic_tyre_forces_than_fiala_at_3_MN_per_m():
-    base = load_scenario(EXAMPLES / "sms_tyre_iwtcm_vs_fiala.toml").replace(
-        **FEW_MODES,
-        **{"vehicle.start_m": 30.0, "simulation.duration_s": 1.5, "simulation.output_rate_hz": 250},
-    )
+    # Seed 003 sec. 4 (Figure 9): at the static load (27 kN) the IWTCM law's tangent stiffness
+    # is 2 * 2.91e8 s + 2.80e6 = 6.3 MN/m, twice FIALA's 3 MN/m, so the irregularity drives
+    # larger tyre-force fluctuations, and through them larger car-body and bridge
+    # accelerations. The paper: +3.15 kN on the radial-force amplitude, +24.6 % car-body
+    # vertical, +20.0 % bridge vertical acceleration.
+    # The whole example (30 modes, the train over the three spans: 10 s): the peaks are of the
+    # whole passage, as the paper's.
+    base = load_scenario(EXAMPLES / "sms_tyre_iwtcm_vs_fiala.toml")
     out = {}
     for label, contact in (
         ("iwtcm", {"contact.tyre_model": "iwtcm"}),
         ("fiala_3MN", {"contact.tyre_model": "fiala", "contact.tyre_radial_stiffness_N_per_m": 3e6}),  # noqa: E501
     ):
         r = simulate(scenario=base.replace(**contact))
-        d = r.data[r.data.index >= 0.3]  # after the start of motion
-        x = d[_cols(d, "_drive_", end="_Fz_N")].to_numpy()
         out[label] = dict(
-            amplitude=float(np.max(0.5 * (x.max(axis=0) - x.min(axis=0)))),
+            amplitude=r.summary["driving_tyre_max_radial_force_amplitude_N"],
             floor=r.summary["car_body_floor_max_abs_vertical_acceleration_mps2"],
             bridge=r.summary["bridge_midspan_max_abs_acceleration_lowpass_20Hz_mps2"],
         )
     a, b = out["iwtcm"], out["fiala_3MN"]
+
+    def pct(q):
+        return 100.0 * (a[q] / b[q] - 1.0)
+
     print(
         f"radial force amplitude IWTCM {a['amplitude']:.0f} N, FIALA 3 MN/m {b['amplitude']:.0f} N "
-        f"(difference {(a['amplitude'] - b['amplitude']) / 1e3:+.2f} kN; paper +3.15 kN); "
-        f"floor vertical {a['floor']:.3f} / {b['floor']:.3f} m/s^2; "
-        f"bridge 20 Hz {a['bridge']:.4f} / {b['bridge']:.4f} m/s^2 (paper +20 to +27 %)"
+        f"({(a['amplitude'] - b['amplitude']) / 1e3:+.2f} kN; paper +3.15 kN); car-body floor "
+        f"vertical {a['floor']:.3f} / {b['floor']:.3f} m/s^2 ({pct('floor'):+.1f} %; paper "
+        f"+24.6 %); bridge 20 Hz {a['bridge']:.4f} / {b['bridge']:.4f} m/s^2 "
+        f"({pct('bridge'):+.1f} %; paper +20.0 %)"
     )
-    assert a["amplitude"] > b["amplitude"]
+    assert a["amplitude"] - b["amplitude"] > 1e3
+    assert pct("floor") > 5.0
+    assert pct("bridge") > 0.0

@@ -152,7 +152,10 @@ def test_iwtcm_gives_larger_dynamic_tyre_forces_than_fiala_at_3_MN_per_m():
     out = {}
     for label, contact in (
         ("iwtcm", {"contact.tyre_model": "iwtcm"}),
-        ("fiala_3MN", {"contact.tyre_model": "fiala", "contact.tyre_radial_stiffness_N_per_m": 3e6}),  # noqa: E501
+        (
+            "fiala_3MN",
+            {"contact.tyre_model": "fiala", "contact.tyre_radial_stiffness_N_per_m": 3e6},
+        ),
     ):
         r = simulate(scenario=base.replace(**contact))
         out[label] = dict(

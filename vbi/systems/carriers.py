@@ -14,7 +14,8 @@ by asking the plant:
   stacked to ``(nb, 6, nv)``;
 * the spatial velocities as one product ``J v`` of the stacked Jacobians;
 * the generalized force of the wrenches ``(M_b, F_b)`` about the body origins (world
-  components) as ``sum_b J_b^T [M_b; F_b]``, one ``einsum``.
+  components) as ``sum_b J_b^T [M_b; F_b]``, one matrix-vector product with the stacked
+  Jacobians.
 
 The Jacobians travel from :meth:`PlantCarriers.kinematics` to
 :meth:`PlantCarriers.generalized_force` in the ``c0`` slot of the carrier interface (``c1`` is
@@ -33,6 +34,7 @@ References
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Protocol
 
@@ -55,6 +57,76 @@ class Carriers(Protocol):
     def generalized_force(self, force: np.ndarray, moment: np.ndarray, c0, c1) -> np.ndarray:
         """``J^T [M; F]`` (nv,) for forces and moments (nb, 3) about the body origins."""
         ...
+
+
+class FloatingChainCarriers:
+    """Carrier bodies attached to the world by prismatic X, Y, Z and revolute yaw, roll, pitch.
+
+    Each body's pose is ``R = Rz(yaw) Rx(roll) Ry(pitch)`` at the origin ``(X, Y, Z)`` (world
+    axes): six joints without quaternions, so ``q`` and ``v`` have the same size and the
+    angular velocity is ``w = yaw' Z + roll' Rz x + pitch' Rz Rx y``. The generalized force of
+    a force ``F`` and moment ``M`` (about the body origin, world components) is ``F`` on the
+    prismatic joints and ``[M . Z, M . Rz x, M . Rz Rx y]`` on the revolute ones.
+
+    Parameters
+    ----------
+    q_index, v_index : array_like of int, (nb, 6)
+        Indices of ``X, Y, Z, yaw, roll, pitch`` in the plant's positions ``q`` and velocities
+        ``v``.
+    n_positions, n_velocities : int
+        Sizes of the plant's ``q`` and ``v``.
+    """
+
+    def __init__(self, q_index, v_index, n_positions: int, n_velocities: int) -> None:
+        self.q_index = np.atleast_2d(np.asarray(q_index, dtype=int))
+        self.v_index = np.atleast_2d(np.asarray(v_index, dtype=int))
+        if self.q_index.shape[1] != 6 or self.q_index.shape != self.v_index.shape:
+            raise ValueError("q_index and v_index must both have shape (n_bodies, 6)")
+        self.n_bodies = self.q_index.shape[0]
+        self.n_positions, self.n_velocities = int(n_positions), int(n_velocities)
+        self._x_index = np.concatenate([self.q_index, self.v_index + self.n_positions], axis=1)
+
+    def kinematics(self, x: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Body kinematics from the plant state ``x = [q; v]``.
+
+        Returns
+        -------
+        o, rot, v_o, w, c0, c1 : ndarray
+            Origins (nb, 3) [m], rotations (nb, 3, 3), origin velocities (nb, 3) [m/s],
+            angular velocities (nb, 3) [rad/s] and the revolute axes ``c0 = Rz x`` and
+            ``c1 = Rz Rx y`` (nb, 3), all in world components.
+        """
+        nb = self.n_bodies
+        out = np.empty((nb, 6, 3))
+        rot = np.empty((nb, 3, 3))
+        for b, row in enumerate(np.asarray(x)[self._x_index].tolist()):
+            X, Y, Z, yaw, roll, pitch, vx, vy, vz, dyaw, droll, dpitch = row
+            cy, sy = math.cos(yaw), math.sin(yaw)
+            cr, sr = math.cos(roll), math.sin(roll)
+            cp, sp = math.cos(pitch), math.sin(pitch)
+            c0 = (cy, sy, 0.0)
+            c1 = (-sy * cr, cy * cr, sr)
+            c2 = (sy * sr, -cy * sr, cr)
+            rot[b] = [[cp * c0[i] - sp * c2[i], c1[i], sp * c0[i] + cp * c2[i]] for i in range(3)]
+            out[b] = [
+                (X, Y, Z),
+                (vx, vy, vz),
+                (droll * cy + dpitch * c1[0], droll * sy + dpitch * c1[1], dyaw + dpitch * sr),
+                c0,
+                c1,
+                (0.0, 0.0, 0.0),
+            ]
+        return out[:, 0], rot, out[:, 1], out[:, 2], out[:, 3], out[:, 4]
+
+    def generalized_force(self, force: np.ndarray, moment: np.ndarray, c0, c1) -> np.ndarray:
+        """``J^T [M; F]`` (nv,) for forces and moments (nb, 3) about the body origins."""
+        out = np.zeros(self.n_velocities)
+        vi = self.v_index
+        out[vi[:, :3]] = force
+        out[vi[:, 3]] = moment[:, 2]
+        out[vi[:, 4]] = (moment * c0).sum(1)
+        out[vi[:, 5]] = (moment * c1).sum(1)
+        return out
 
 
 class PlantCarriers:
@@ -91,7 +163,8 @@ class PlantCarriers:
         self._frames = tuple(b.body_frame() for b in self.bodies)
         self._world = plant.world_frame()
         self._origin = np.zeros(3)
-        self._jac = np.empty((self.n_bodies, 6, self.n_velocities))
+        self._jac_shape = (self.n_bodies, 6, self.n_velocities)
+        self._indexed = tuple(enumerate(zip(self.bodies, self._frames, strict=True)))
 
     def kinematics(self, x: np.ndarray) -> tuple[np.ndarray, ...]:
         """Carrier kinematics from the plant state ``x = [q; v]``.
@@ -113,14 +186,14 @@ class PlantCarriers:
             Unused (the slot of :class:`FloatingChainCarriers`' second revolute axis).
         """
         x = np.asarray(x, dtype=float)
-        nq, nb = self.n_positions, self.n_bodies
+        nq = self.n_positions
         plant, ctx = self.plant, self._context
         plant.SetPositions(ctx, x[:nq])
-        pose = np.empty((nb, 4, 4))
-        jac = np.empty_like(self._jac)
+        pose = np.empty((self.n_bodies, 4, 4))
+        jac = np.empty(self._jac_shape)  # new arrays: the caller's cache keeps them
         kv, origin, world = JacobianWrtVariable.kV, self._origin, self._world
         eval_pose, calc_jac = plant.EvalBodyPoseInWorld, plant.CalcJacobianSpatialVelocity
-        for i, (body, frame) in enumerate(zip(self.bodies, self._frames, strict=True)):
+        for i, (body, frame) in self._indexed:
             pose[i] = eval_pose(ctx, body).GetAsMatrix4()
             jac[i] = calc_jac(ctx, kv, frame, origin, world, world)
         vel = jac @ x[nq:]
@@ -131,5 +204,5 @@ class PlantCarriers:
 
         ``c0`` are the Jacobians returned by :meth:`kinematics` for the same state.
         """
-        wrench = np.concatenate([np.asarray(moment), np.asarray(force)], axis=1)
-        return np.einsum("bij,bi->j", c0, wrench)
+        wrench = np.concatenate([moment, force], axis=1)  # (nb, 6): [M_b; F_b]
+        return wrench.reshape(-1) @ c0.reshape(-1, self.n_velocities)

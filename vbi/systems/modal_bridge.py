@@ -41,6 +41,8 @@ outputs
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
@@ -89,6 +91,7 @@ class ModalBridge(LeafSystem):
         self._damp = 2.0 * model.damping_ratios * omega
         s_sens = np.array([model.sensors_m[k] for k in self.sensor_names], dtype=float)
         self._phi_sensor = model.vertical.evaluate(s_sens)[0] if s_sens.size else np.zeros((0, n))
+        self._vertical_table = HermiteShapeTable.from_shapes((model.vertical,))
 
         self.DeclareContinuousState(n, n, 0)
         self.contact_points_port = self.DeclareVectorInputPort("contact_points", 2 * nc)
@@ -129,8 +132,10 @@ class ModalBridge(LeafSystem):
 
     def _declare_3d(self, s_sens: np.ndarray) -> None:
         nc, n = self.n_contacts, self.n_modes
-        self._stacked = _stack_shapes(self.model, self.directions)
-        self._stacked_directions = self.directions
+        # rows [vertical; lateral; torsion] (zero blocks for directions not coupled)
+        self._stacked = HermiteShapeTable.from_shapes(
+            tuple(getattr(self.model, d) if d in self.directions else None for d in _DIRECTIONS)
+        )
         self.deck_loads_3d_port = self.DeclareVectorInputPort("deck_loads_3d", 3 * nc)
         self._shapes3d_cache = self.DeclareCacheEntry(
             "vertical, lateral and torsional shapes at the contact points",
@@ -170,16 +175,8 @@ class ModalBridge(LeafSystem):
         nc = self.n_contacts
         if self._stacked is not None:
             # one interpolation for all directions (same grid): rows [vertical; lateral; torsion]
-            n = self.n_modes
-            phi, dphi = self._stacked.evaluate(pts[:nc])
-            dphi *= pts[nc:, None]
-            phi3 = np.zeros((3 * nc, n))
-            conv3 = np.zeros((3 * nc, n))
-            for j, d in enumerate(self._stacked_directions):
-                row = ("vertical", "lateral", "torsion").index(d)
-                phi3[row * nc : (row + 1) * nc] = phi[:, j * n : (j + 1) * n]
-                conv3[row * nc : (row + 1) * nc] = dphi[:, j * n : (j + 1) * n]
-            value.set_value((phi3, conv3))
+            both = self._stacked.evaluate(pts[:nc], pts[nc:])
+            value.set_value((both[0], both[1]))
             return
         phi_v, conv_v = self._shapes_cache.Eval(context)
         phis, convs = [phi_v], [conv_v]
@@ -194,19 +191,26 @@ class ModalBridge(LeafSystem):
         value.set_value((np.vstack(phis), np.vstack(convs)))
 
     def _calc_deck_kinematics_3d(self, context, output) -> None:
-        x = context.get_continuous_state_vector().CopyToVector()
         phi, conv = self._shapes3d_cache.Eval(context)
-        n = self.n_modes
-        output.SetFromVector(np.concatenate([phi @ x[:n], phi @ x[n:] + conv @ x[:n]]))
+        output.SetFromVector(_deck_kinematics(phi, conv, self._xc(context), self.n_modes))
 
     # -- helpers -----------------------------------------------------------------------------
+    @staticmethod
+    def _xc(context) -> np.ndarray:
+        """The state ``[q; q']`` (a copy: the leaf's state is a view into the Diagram's)."""
+        return context.get_continuous_state_vector().CopyToVector()
+
     def _state(self, context) -> tuple[np.ndarray, np.ndarray]:
-        x = context.get_continuous_state_vector().CopyToVector()
+        x = self._xc(context)
         return x[: self.n_modes], x[self.n_modes :]
 
     def _calc_shapes(self, context, value) -> None:
         pts = self.contact_points_port.Eval(context)
         nc = self.n_contacts
+        if self._vertical_table is not None:
+            both = self._vertical_table.evaluate(pts[:nc], pts[nc:])
+            value.set_value((both[0], both[1]))
+            return
         phi, dphi = self.model.vertical.evaluate(pts[:nc])
         dphi *= pts[nc:, None]
         value.set_value((phi, dphi))
@@ -228,16 +232,14 @@ class ModalBridge(LeafSystem):
         return modal_force * self._inv_mass - self._stiff * x[:n] - self._damp * x[n:]
 
     def DoCalcTimeDerivatives(self, context, derivatives) -> None:
-        x = context.get_continuous_state_vector().CopyToVector()
+        x = self._xc(context)
         derivatives.get_mutable_vector().SetFromVector(
             np.concatenate([x[self.n_modes :], self._modal_accelerations(context, x)])
         )
 
     def _calc_deck_kinematics(self, context, output) -> None:
-        x = context.get_continuous_state_vector().CopyToVector()
         phi, conv = self._shapes_cache.Eval(context)
-        n = self.n_modes
-        output.SetFromVector(np.concatenate([phi @ x[:n], phi @ x[n:] + conv @ x[:n]]))
+        output.SetFromVector(_deck_kinematics(phi, conv, self._xc(context), self.n_modes))
 
     def _calc_modal_coordinates(self, context, output) -> None:
         output.SetFromVector(self._state(context)[0])
@@ -249,8 +251,9 @@ class ModalBridge(LeafSystem):
         output.SetFromVector(self._phi_sensor @ self._state(context)[1])
 
     def _calc_sensor_accelerations(self, context, output) -> None:
-        x = context.get_continuous_state_vector().CopyToVector()
-        output.SetFromVector(self._phi_sensor @ self._modal_accelerations(context, x))
+        output.SetFromVector(
+            self._phi_sensor @ self._modal_accelerations(context, self._xc(context))
+        )
 
     def state_names(self) -> list[str]:
         """Names of the continuous state variables, in state order."""
@@ -259,23 +262,128 @@ class ModalBridge(LeafSystem):
         ]
 
 
-def _stack_shapes(model: ModalModel, directions: tuple[str, ...]):
-    """All requested directions' tabulated shapes side by side in one
-    :class:`TabulatedModeShapes`, when they share one grid and taper (else ``None``)."""
-    shapes = [getattr(model, d) for d in directions]
-    if not all(isinstance(s, TabulatedModeShapes) for s in shapes):
-        return None
-    first = shapes[0]
-    if any(
-        s.s_m.shape != first.s_m.shape
-        or not np.array_equal(s.s_m, first.s_m)
-        or s.taper_m != first.taper_m
-        for s in shapes
-    ):
-        return None
-    return TabulatedModeShapes(
-        first.s_m,
-        np.hstack([s.values for s in shapes]),
-        np.hstack([s.slopes for s in shapes]),
-        first.taper_m,
-    )
+_DIRECTIONS = ("vertical", "lateral", "torsion")
+
+# Cubic Hermite basis on t in [0, 1] in powers [1, t, t^2, t^3]: columns 0-3 the value weights
+# of [y_i, h m_i, y_i+1, h m_i+1], columns 4-7 their t-derivatives.
+_HERMITE = np.array(
+    [
+        [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0, 0.0, -6.0, -4.0, 6.0, -2.0],
+        [-3.0, -2.0, 3.0, -1.0, 6.0, 3.0, -6.0, 3.0],
+        [2.0, 1.0, -2.0, 1.0, 0.0, 0.0, 0.0, 0.0],
+    ]
+)
+
+
+def _deck_kinematics(phi: np.ndarray, conv: np.ndarray, x: np.ndarray, n: int) -> np.ndarray:
+    """``[phi q; phi q' + conv q]`` for shapes ``phi`` and convective slopes ``conv`` (m, n)."""
+    q = x[:n]
+    out = np.concatenate([phi @ q, conv @ q])
+    out[phi.shape[0] :] += phi @ x[n:]
+    return out
+
+
+class HermiteShapeTable:
+    """Tabulated mode shapes of one or more directions on a common grid, evaluated together.
+
+    The same cubic Hermite interpolant and end tapers as
+    :meth:`bridges.modal_model.TabulatedModeShapes.evaluate`, arranged for the bridge's hot
+    path: per contact one gather of the packed interval rows of all directions, the basis
+    weights of the values and of the convective slopes ``ds/dt dphi/ds`` from one small
+    matmul (the tapers beyond the grid ends are weights on the end rows), and one batched
+    matmul for all contacts, directions and modes.
+
+    Parameters
+    ----------
+    s_m : ndarray, (n_grid,)
+        Grid arc lengths [m], strictly increasing.
+    values, slopes : ndarray, (n_grid, n_blocks * n_modes)
+        Shapes [-] and ``dphi/ds`` [1/m] of the blocks side by side.
+    n_blocks : int
+        Number of direction blocks.
+    taper_m : float
+        Length of the linear ramps to zero beyond the grid ends [m].
+    """
+
+    def __init__(
+        self, s_m: np.ndarray, values: np.ndarray, slopes: np.ndarray, n_blocks: int, taper_m: float
+    ) -> None:
+        grid = np.asarray(s_m, dtype=float)
+        self.s_m, self.taper_m, self.n_blocks = grid, float(taper_m), int(n_blocks)
+        self.n_modes = values.shape[1] // self.n_blocks
+        self._h = np.diff(grid)
+        h = self._h[:, None]
+        packed = np.stack([values[:-1], h * slopes[:-1], values[1:], h * slopes[1:]], axis=1)
+        self._rows = np.ascontiguousarray(packed.reshape(grid.size - 1, -1))
+        self._inner = grid[1:-1].copy()
+
+    @classmethod
+    def from_shapes(cls, shapes: Sequence[TabulatedModeShapes | None]) -> HermiteShapeTable | None:
+        """Table of ``shapes`` (``None``: a zero block), or ``None`` unless all the given ones
+        are :class:`TabulatedModeShapes` on one grid with one taper."""
+        given = [s for s in shapes if s is not None]
+        if not given or not all(isinstance(s, TabulatedModeShapes) for s in given):
+            return None
+        first = given[0]
+        if any(
+            s.s_m.shape != first.s_m.shape
+            or not np.array_equal(s.s_m, first.s_m)
+            or s.taper_m != first.taper_m
+            or s.n_modes != first.n_modes
+            for s in given
+        ):
+            return None
+        zero = np.zeros_like(first.values)
+        return cls(
+            first.s_m,
+            np.hstack([zero if s is None else s.values for s in shapes]),
+            np.hstack([zero if s is None else s.slopes for s in shapes]),
+            len(shapes),
+            first.taper_m,
+        )
+
+    def evaluate(self, s: np.ndarray, s_dot: np.ndarray) -> np.ndarray:
+        """Shapes and convective slopes at the contacts.
+
+        Parameters
+        ----------
+        s : ndarray, (nc,)
+            Arc lengths of the contacts [m].
+        s_dot : ndarray, (nc,)
+            Their rates [m/s].
+
+        Returns
+        -------
+        ndarray, (2, n_blocks * nc, n_modes)
+            ``[phi; s_dot dphi/ds]`` [-, 1/s], rows block by block (``nc`` rows per block).
+        """
+        grid = self.s_m
+        nc = s.shape[0]
+        i = self._inner.searchsorted(s, "right")  # interval, clipped to the first and last
+        h = self._h[i]
+        powers = np.empty((4, nc))
+        powers[0] = 1.0
+        t = np.divide(s - grid[i], h, out=powers[1])
+        np.multiply(t, t, out=powers[2])
+        np.multiply(powers[2], t, out=powers[3])
+        w = powers.T @ _HERMITE
+        w[:, 4:] *= (s_dot / h)[:, None]
+        before, after = s < grid[0], s > grid[-1]
+        off = before | after
+        if off.any():
+            # linear ramps to zero over taper_m beyond each end: weights of the end samples
+            k = np.flatnonzero(off)
+            first = before[k]
+            ramp = np.maximum(
+                1.0 - np.where(first, grid[0] - s[k], s[k] - grid[-1]) / self.taper_m, 0.0
+            )
+            rate = np.where(ramp > 0.0, s_dot[k] / self.taper_m, 0.0)
+            col = np.where(first, 0, 2)
+            w[k] = 0.0
+            w[k, col] = ramp
+            w[k, col + 4] = np.where(first, rate, -rate)
+        rows = self._rows.take(i, axis=0).reshape(nc, 4, -1)
+        out = np.matmul(w.reshape(nc, 2, 4), rows)  # (nc, 2, blocks * modes)
+        b, n = self.n_blocks, self.n_modes
+        return out.reshape(nc, 2, b, n).transpose(1, 2, 0, 3).reshape(2, b * nc, n)

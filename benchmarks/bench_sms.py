@@ -8,19 +8,33 @@ to 65 modes, RK3 at a fixed 2 ms. Prints
   new time and state each call, as in an integrator stage: no cached value reused),
 - the per-system split: each system timed alone on its own context, its inputs fixed to the
   values they have in the Diagram (``CalcTimeDerivatives`` of the plant and of the bridge; the
-  tyre contact through :meth:`TyreTrackContact.evaluate` and its ``kinematics`` / ``forces``
-  halves; the output ports of the stateless systems; inputs re-fixed each call so that no
-  input-driven cache is reused), and the Diagram's remainder (framework: port evaluation,
-  caching, copies); the car-body accelerometers are outside the derivative path (evaluated
-  at the output samples only, 250 Hz) and printed apart,
+  output ports of the stateless systems; inputs re-fixed each call so that no input-driven
+  cache is reused), and the Diagram's remainder (framework: port evaluation, caching, copies);
+  the car-body accelerometers are outside the derivative path (evaluated at the output
+  samples only, 250 Hz) and printed apart,
+- the tyre contact in Python: :meth:`TyreTrackContact.evaluate` and its two halves,
+  ``kinematics`` (:class:`vbi.systems.tyre_kinematics.TyreKinematics`: plant state to contact
+  geometry, of which the carriers' Drake poses and Jacobians, :mod:`vbi.systems.carriers`, are
+  printed apart) and ``forces`` (:class:`vbi.systems.tyre_forces.TyreForces`: laws,
+  irregularities, ``J^T F`` and deck loads),
 - the real-time factor (wall / simulated time) of a run of ``--duration`` seconds, with the
   implied wall time of the scenario's whole line (its default duration: 60 m of bridge plus
   the train's length; the issue's 200 m would be 3.3 times longer).
 
-The issue's comparison with the same right-hand side assembled as one numpy function and
-integrated by ``scipy.integrate.solve_ivp`` is not done here (see the issue).
+- ``--integrators`` (default RK3 and symplectic (semi-explicit) Euler, both at a fixed 2 ms):
+  each run for ``--duration`` seconds, its real-time factor, derivative evaluations, and its
+  error against a reference run (RK3 at 0.5 ms): the largest difference of the driving-tyre
+  radial-force histories relative to their largest value, and the relative errors of the
+  summary peaks of seed 003. Symplectic Euler needs one derivative per step against RK3's
+  three; it is first order, and its error at 2 ms is printed beside RK3's.
 
-Run: ``python benchmarks/bench_sms.py [--duration 4] [--calls 1000]``.
+The comparison with the same right-hand side assembled as one function and integrated by
+``scipy.integrate.solve_ivp`` is ``benchmarks/bench_sms_scipy.py``.
+
+Every timing is the minimum over ``--repeats`` repeats of ``--calls`` calls (the machine may be
+shared: the minimum is the least disturbed).
+
+Run: ``python benchmarks/bench_sms.py [--duration 4] [--calls 1000] [--repeats 5]``.
 """
 
 from __future__ import annotations
@@ -34,18 +48,25 @@ from pydrake.systems.framework import PortDataType
 
 from vbi.diagram import build_coupled_model
 from vbi.scenario import load_scenario
-from vbi.simulate import run, static_equilibrium
+from vbi.simulate import run, simulate, static_equilibrium
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "vbi" / "examples"
 NAME = "sms_curve_r100_normal_30kmh"
 
 
+REPEATS = [5]
+
+
 def per_call_us(fn, n_calls: int) -> float:
+    """Microseconds per call of ``fn``: the minimum over ``REPEATS[0]`` runs of ``n_calls``."""
     fn()
-    t0 = time.perf_counter()
-    for _ in range(n_calls):
-        fn()
-    return (time.perf_counter() - t0) / n_calls * 1e6
+    best = np.inf
+    for _ in range(REPEATS[0]):
+        t0 = time.perf_counter()
+        for _ in range(n_calls):
+            fn()
+        best = min(best, time.perf_counter() - t0)
+    return best / n_calls * 1e6
 
 
 def standalone(system, sub):
@@ -170,9 +191,11 @@ def bench(duration_s: float, n_calls: int) -> None:
     us_kin = per_call_us(lambda: c.kinematics(plant_state, t_mid), n_calls)
     fkw = dict(deck=deck, wheel_spin=spin, time_s=t_mid, speed_mps=v, start_m=s0)
     us_forces = per_call_us(lambda: c.forces(kin, **fkw), n_calls)
-    print(f"  tyre contact in Python ({len(c.tyres.names) if hasattr(c.tyres, 'names') else '?'}"
-          f" tyres): evaluate {us_eval:.1f} us = kinematics {us_kin:.1f} + forces "
-          f"{us_forces:.1f} us")  # fmt: skip
+    us_carriers = per_call_us(lambda: c.carriers.kinematics(plant_state), n_calls)
+    print(
+        f"  tyre contact in Python ({c.tyres.n} tyres): evaluate {us_eval:.1f} us = kinematics "
+        f"{us_kin:.1f} (carriers {us_carriers:.1f}) + forces {us_forces:.1f} us"
+    )
 
     calls = {"kinematics": 0, "forces": 0}
 
@@ -209,12 +232,65 @@ def bench(duration_s: float, n_calls: int) -> None:
     )
 
 
+PEAKS = (
+    "driving_tyre_max_radial_force_N",
+    "driving_tyre_min_radial_force_N",
+    "guide_tyre_max_radial_force_N",
+    "car_body_floor_max_abs_vertical_acceleration_mps2",
+    "car_body_floor_max_abs_lateral_acceleration_mps2",
+    "bogie_max_abs_vertical_acceleration_mps2",
+    "bridge_midspan_max_abs_acceleration_lowpass_20Hz_mps2",
+    "bridge_midspan_min_displacement_m",
+)
+
+
+def compare_integrators(duration_s: float, cases: list[tuple[str, float]]) -> None:
+    """Real-time factor and error against RK3 at 0.5 ms of each ``(integrator, step)``."""
+    sc = load_scenario(EXAMPLES / f"{NAME}.toml").replace(
+        **{"simulation.duration_s": duration_s, "simulation.output_rate_hz": 250.0}
+    )
+    ref = simulate(scenario=sc, integrator="runge_kutta3", time_step_s=5e-4)
+    fz = [c for c in ref.data.columns if "_drive_" in c and c.endswith("_Fz_N")]
+    f_ref = ref.data[fz].to_numpy()
+    print(f"== integrators, {duration_s:g} s, against RK3 at 0.5 ms "
+          f"(real-time factor {ref.stats['real_time_factor']:.3g})")  # fmt: skip
+    print(f"  {'integrator':22s} {'step':>7s} {'RTF':>7s} {'evals':>7s} {'tyre Fz':>9s}  "
+          "largest peak error")  # fmt: skip
+    for integrator, h in cases:
+        r = simulate(scenario=sc, integrator=integrator, time_step_s=h)
+        err = np.max(np.abs(r.data[fz].to_numpy() - f_ref)) / np.max(np.abs(f_ref))
+        peak_err = {q: abs(r.summary[q] / ref.summary[q] - 1.0) for q in PEAKS}
+        worst = max(peak_err, key=peak_err.get)
+        st = r.stats
+        print(
+            f"  {integrator:22s} {h * 1e3:5.2g}ms {st['real_time_factor']:7.3f} "
+            f"{st['derivative_evaluations']:7d} {err:9.2e}  {peak_err[worst]:.2e} ({worst})"
+        )
+
+
+def _cases(text: str) -> list[tuple[str, float]]:
+    out = []
+    for item in text.split(","):
+        name, _, step = item.partition(":")
+        out.append((name.strip(), float(step or 2e-3)))
+    return out
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--duration", type=float, default=4.0, help="simulated seconds of the run")
     ap.add_argument("--calls", type=int, default=1000, help="evaluations per timing")
+    ap.add_argument("--repeats", type=int, default=5, help="repeats per timing (minimum kept)")
+    ap.add_argument(
+        "--integrators",
+        default="runge_kutta3:2e-3,semi_explicit_euler:2e-3",
+        help="comma-separated integrator:step cases compared against RK3 at 0.5 ms ('' skips)",
+    )
     args = ap.parse_args(argv)
+    REPEATS[0] = max(1, args.repeats)
     bench(args.duration, args.calls)
+    if args.integrators:
+        compare_integrators(args.duration, _cases(args.integrators))
 
 
 if __name__ == "__main__":

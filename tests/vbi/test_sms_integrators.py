@@ -1,6 +1,7 @@
 """Issue 5 item 5: the headline suspended-monorail scenario (two cars, R = 100 m, normal load,
 30 km/h) run with a fixed-step explicit integrator (RK3) and an implicit one (radau3, an
-L-stable Radau IIA of another family and twice the step) agrees."""
+L-stable Radau IIA of another family and twice the step) agrees; symplectic (semi-explicit)
+Euler, one derivative per step, converges to them at first order."""
 
 from pathlib import Path
 
@@ -11,25 +12,60 @@ from vbi.scenario import load_scenario
 from vbi.simulate import simulate
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "vbi" / "examples"
+PEAKS = (
+    "bridge_midspan_min_displacement_m",
+    "driving_tyre_max_radial_force_N",
+    "driving_tyre_max_radial_force_amplitude_N",
+    "guide_tyre_max_radial_force_N",
+    "car_body_floor_max_abs_lateral_acceleration_mps2",
+    "car_body_floor_max_abs_vertical_acceleration_mps2",
+)
 
 
-def test_explicit_and_implicit_agree_on_the_headline_case():
+@pytest.fixture(scope="module")
+def runs():
     sc = load_scenario(EXAMPLES / "sms_curve_r100_normal_30kmh.toml").replace(**{
         "bridge.n_modes": 20, "simulation.duration_s": 1.0, "simulation.output_rate_hz": 250.0,
     })  # fmt: skip
-    explicit = simulate(scenario=sc, integrator="runge_kutta3", time_step_s=2e-3)
-    implicit = simulate(scenario=sc, integrator="radau3", time_step_s=4e-3)
-    for key in (
-        "bridge_midspan_min_displacement_m",
-        "driving_tyre_max_radial_force_N",
-        "driving_tyre_max_radial_force_amplitude_N",
-        "guide_tyre_max_radial_force_N",
-        "car_body_floor_max_abs_lateral_acceleration_mps2",
-        "car_body_floor_max_abs_vertical_acceleration_mps2",
-    ):
+    cases = {
+        "rk3_2ms": ("runge_kutta3", 2e-3),
+        "radau3_4ms": ("radau3", 4e-3),
+        "rk3_0.5ms": ("runge_kutta3", 5e-4),
+        "euler_2ms": ("semi_explicit_euler", 2e-3),
+        "euler_1ms": ("semi_explicit_euler", 1e-3),
+    }
+    return {k: simulate(scenario=sc, integrator=i, time_step_s=h) for k, (i, h) in cases.items()}
+
+
+def _fz(result):
+    return result.data[[c for c in result.data.columns if c.endswith("_Fz_N")]].to_numpy()
+
+
+def test_explicit_and_implicit_agree_on_the_headline_case(runs):
+    explicit, implicit = runs["rk3_2ms"], runs["radau3_4ms"]
+    for key in PEAKS:
         print(f"{key}: RK3 {explicit.summary[key]:.6g}, radau3 {implicit.summary[key]:.6g}")
         assert implicit.summary[key] == pytest.approx(explicit.summary[key], rel=5e-3)
     # whole histories, not only peaks
-    for col in [c for c in explicit.data.columns if c.endswith("_Fz_N")][:4]:
-        a, b = explicit.data[col].to_numpy(), implicit.data[col].to_numpy()
-        assert np.max(np.abs(a - b)) < 1e-2 * np.max(np.abs(a))
+    a, b = _fz(explicit), _fz(implicit)
+    assert np.max(np.abs(a - b)) < 1e-2 * np.max(np.abs(a))
+
+
+def test_symplectic_euler_converges_at_first_order(runs):
+    # Error of the tyre-force histories against RK3 at 0.5 ms: halving the step halves it
+    # (first order), and at 2 ms it stays below 1 % of the largest force; RK3 at 2 ms is far
+    # closer (third order).
+    ref = _fz(runs["rk3_0.5ms"])
+    scale = np.max(np.abs(ref))
+    err = {k: np.max(np.abs(_fz(runs[k]) - ref)) / scale for k in ("euler_2ms", "euler_1ms")}
+    err_rk3 = np.max(np.abs(_fz(runs["rk3_2ms"]) - ref)) / scale
+    ratio = err["euler_2ms"] / err["euler_1ms"]
+    print(f"tyre-force history error: Euler 2 ms {err['euler_2ms']:.2e}, 1 ms "
+          f"{err['euler_1ms']:.2e} (ratio {ratio:.2f}); RK3 2 ms {err_rk3:.2e}")  # fmt: skip
+    assert 1.6 < ratio < 2.5
+    assert err["euler_2ms"] < 1e-2
+    assert err_rk3 < 0.2 * err["euler_2ms"]
+    for key in PEAKS:
+        assert runs["euler_2ms"].summary[key] == pytest.approx(
+            runs["rk3_0.5ms"].summary[key], rel=2e-2
+        ), key

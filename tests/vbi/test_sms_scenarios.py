@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from vbi.diagram import build_coupled_model
+from vbi.diagram_3d import tyre_model_study
 from vbi.scenario import load_scenario
 from vbi.simulate import simulate, static_equilibrium
 from vehicles.suspended_monorail_params import SMSParameters
@@ -140,41 +141,50 @@ def test_curve_outer_driving_tyres_unload_and_inner_ones_load(curve_run):
     assert np.all(outer < static) and np.all(inner > static)
 
 
-def test_iwtcm_gives_larger_dynamic_tyre_forces_than_fiala_at_3_MN_per_m():
+AMP = "driving_tyre_max_radial_force_amplitude_N"
+FLOOR = "car_body_floor_max_abs_vertical_acceleration_mps2"
+BOGIE = "bogie_max_abs_vertical_acceleration_mps2"
+BRIDGE = "bridge_midspan_max_abs_acceleration_lowpass_20Hz_mps2"
+
+
+@pytest.fixture(scope="module")
+def tyre_study():
+    # The whole example (30 modes, the train over the three spans: 10 s) once per tyre model:
+    # IWTCM and FIALA at 3, 5, 7 MN/m (seed 003 Figure 9 and Table 4); peaks of the passage.
+    table = tyre_model_study(load_scenario(EXAMPLES / "sms_tyre_iwtcm_vs_fiala.toml"))
+    print("\n" + table.T.to_string(float_format=lambda x: f"{x:.5g}"))
+    return table
+
+
+def test_iwtcm_gives_larger_dynamic_tyre_forces_than_fiala_at_3_MN_per_m(tyre_study):
     # Seed 003 sec. 4 (Figure 9): at the static load (27 kN) the IWTCM law's tangent stiffness
     # is 2 * 2.91e8 s + 2.80e6 = 6.3 MN/m, twice FIALA's 3 MN/m, so the irregularity drives
     # larger tyre-force fluctuations, and through them larger car-body and bridge
     # accelerations. The paper: +3.15 kN on the radial-force amplitude, +24.6 % car-body
     # vertical, +20.0 % bridge vertical acceleration.
-    # The whole example (30 modes, the train over the three spans: 10 s): the peaks are of the
-    # whole passage, as the paper's.
-    base = load_scenario(EXAMPLES / "sms_tyre_iwtcm_vs_fiala.toml")
-    out = {}
-    for label, contact in (
-        ("iwtcm", {"contact.tyre_model": "iwtcm"}),
-        (
-            "fiala_3MN",
-            {"contact.tyre_model": "fiala", "contact.tyre_radial_stiffness_N_per_m": 3e6},
-        ),
-    ):
-        r = simulate(scenario=base.replace(**contact))
-        out[label] = dict(
-            amplitude=r.summary["driving_tyre_max_radial_force_amplitude_N"],
-            floor=r.summary["car_body_floor_max_abs_vertical_acceleration_mps2"],
-            bridge=r.summary["bridge_midspan_max_abs_acceleration_lowpass_20Hz_mps2"],
-        )
-    a, b = out["iwtcm"], out["fiala_3MN"]
+    a, b = tyre_study.loc["iwtcm"], tyre_study.loc["fiala_3MN"]
 
     def pct(q):
         return 100.0 * (a[q] / b[q] - 1.0)
 
     print(
-        f"radial force amplitude IWTCM {a['amplitude']:.0f} N, FIALA 3 MN/m {b['amplitude']:.0f} N "
-        f"({(a['amplitude'] - b['amplitude']) / 1e3:+.2f} kN; paper +3.15 kN); car-body floor "
-        f"vertical {a['floor']:.3f} / {b['floor']:.3f} m/s^2 ({pct('floor'):+.1f} %; paper "
-        f"+24.6 %); bridge 20 Hz {a['bridge']:.4f} / {b['bridge']:.4f} m/s^2 "
-        f"({pct('bridge'):+.1f} %; paper +20.0 %)"
+        f"radial force amplitude IWTCM {a[AMP]:.0f} N, FIALA 3 MN/m {b[AMP]:.0f} N "
+        f"({(a[AMP] - b[AMP]) / 1e3:+.2f} kN; paper +3.15 kN); car-body floor vertical "
+        f"{a[FLOOR]:.3f} / {b[FLOOR]:.3f} m/s^2 ({pct(FLOOR):+.1f} %; paper +24.6 %); bogie "
+        f"{pct(BOGIE):+.1f} % (paper +25.5 %); bridge 20 Hz {a[BRIDGE]:.4f} / {b[BRIDGE]:.4f} "
+        f"m/s^2 ({pct(BRIDGE):+.1f} %; paper +20.0 %)"
     )
-    assert a["amplitude"] - b["amplitude"] > 1e3
-    assert pct("floor") > 5.0
-    assert pct("bridge") > 0.0
+    assert a[AMP] - b[AMP] > 1e3
+    assert pct(FLOOR) > 5.0 and pct(BOGIE) > 5.0
+    assert pct(BRIDGE) > 0.0
+
+
+def test_fiala_responses_grow_with_its_radial_stiffness(tyre_study):
+    # Seed 003 Table 4: with FIALA's radial stiffness 3 -> 5 -> 7 MN/m the vertical responses
+    # grow; the IWTCM tyre (tangent stiffness 6.3 MN/m at the static load) gives a tyre-force
+    # amplitude between FIALA's at 5 and 7 MN/m.
+    t = tyre_study
+    for q in (AMP, FLOOR, BOGIE, BRIDGE):
+        seq = t.loc[["fiala_3MN", "fiala_5MN", "fiala_7MN"], q].to_numpy()
+        assert np.all(np.diff(seq) > 0), f"{q}: {seq}"
+    assert t.loc["fiala_5MN", AMP] < t.loc["iwtcm", AMP] < t.loc["fiala_7MN", AMP]

@@ -1,7 +1,7 @@
 """Benchmark: the two-car suspended monorail train on the R = 100 m curve (issue 5, Performance).
 
 ``sms_curve_r100_normal_30kmh``: two normally loaded cars, IWTCM tyres, the curved line reduced
-to 65 modes, RK3 at a fixed 2 ms. Prints
+to 65 modes, RK3 at a fixed 2 ms, on the 200 m curved line. Prints
 
 - the number of continuous states (per system),
 - microseconds per derivative evaluation of the whole Diagram (``CalcTimeDerivatives`` with a
@@ -17,10 +17,10 @@ to 65 modes, RK3 at a fixed 2 ms. Prints
   geometry, of which the carriers' Drake poses and Jacobians, :mod:`vbi.systems.carriers`, are
   printed apart) and ``forces`` (:class:`vbi.systems.tyre_forces.TyreForces`: laws,
   irregularities, ``J^T F`` and deck loads),
-- the real-time factor (wall / simulated time) of a run of ``--duration`` seconds, with the
-  implied wall time of the scenario's whole line (its default duration: 60 m of bridge plus
-  the train's length; the issue's 200 m would be 3.3 times longer).
-
+- the real-time factor (wall / simulated time) of a run over ``--bridge`` (default
+  ``seed003_curved_r100_10x20``: ten curved 20 m spans, R = 100 m, the issue's 200 m of line,
+  65 modes) from the example's start (front tyres at the line's start) until the front tyres
+  are 1 m before its end: 24 s at 30 km/h (``--duration`` overrides),
 - ``--integrators`` (default RK3 and symplectic (semi-explicit) Euler, both at a fixed 2 ms):
   each run for ``--duration`` seconds, its real-time factor, derivative evaluations, and its
   error against a reference run (RK3 at 0.5 ms): the largest difference of the driving-tyre
@@ -34,7 +34,8 @@ The comparison with the same right-hand side assembled as one function and integ
 Every timing is the minimum over ``--repeats`` repeats of ``--calls`` calls (the machine may be
 shared: the minimum is the least disturbed).
 
-Run: ``python benchmarks/bench_sms.py [--duration 4] [--calls 1000] [--repeats 5]``.
+Run: ``python benchmarks/bench_sms.py [--bridge NAME] [--duration S] [--calls 1000]
+[--repeats 5] [--integrators runge_kutta3:2e-3,semi_explicit_euler:2e-3]``.
 """
 
 from __future__ import annotations
@@ -124,10 +125,24 @@ def time_system(system, sub, n_calls: int) -> tuple[str, float]:
     return f"all {len(ports)} output ports", per_call_us(calc_outputs, n_calls)
 
 
-def bench(duration_s: float, n_calls: int) -> None:
-    full = load_scenario(EXAMPLES / f"{NAME}.toml")
-    line_s = build_coupled_model(full).duration_s  # the whole line, default duration
-    scenario = full.replace(**{"simulation.duration_s": duration_s})
+def benchmark_scenario(bridge: str, duration_s: float | None):
+    """The example on ``bridge`` (65 modes), the whole train on the line for ``duration_s``
+    (default: from the start until the front tyres are 1 m before the line's end)."""
+    sc = load_scenario(EXAMPLES / f"{NAME}.toml").replace(**{"bridge.name": bridge})
+    if duration_s is None:
+        from bridges.library import get_bridge
+        from vehicles.suspended_monorail_params import SMSParameters
+
+        p = SMSParameters()
+        length = get_bridge(bridge).alignment().total_length
+        front = sc.vehicle.start_m + p.bogie_half_distance_m + p.guide_half_wheelbase_m
+        duration_s = (length - 1.0 - front) / sc.vehicle.speed_mps
+    return sc.replace(**{"simulation.duration_s": duration_s})
+
+
+def bench(scenario, n_calls: int) -> None:
+    duration_s = scenario.simulation.duration_s
+    line_s = duration_s
     t0 = time.perf_counter()
     model = build_coupled_model(scenario)
     t_build = time.perf_counter() - t0
@@ -226,9 +241,10 @@ def bench(duration_s: float, n_calls: int) -> None:
         f"{st['derivative_evaluations']} evaluations "
         f"({st['wall_time_s'] / st['derivative_evaluations'] * 1e6:.1f} us each, with logging)"
     )
+    travel = line_s * sc.vehicle.speed_mps
     print(
-        f"  whole line ({line_s:.1f} s simulated at {sc.vehicle.speed_kmh:g} km/h): about "
-        f"{rtf * line_s:.0f} s wall at this real-time factor (target: factor < 0.5)"
+        f"  {travel:.0f} m of travel on {sc.bridge.name} ({line_s:.1f} s at "
+        f"{sc.vehicle.speed_kmh:g} km/h): wall {st['wall_time_s']:.1f} s (target: factor < 0.5)"
     )
 
 
@@ -244,11 +260,10 @@ PEAKS = (
 )
 
 
-def compare_integrators(duration_s: float, cases: list[tuple[str, float]]) -> None:
+def compare_integrators(scenario, cases: list[tuple[str, float]]) -> None:
     """Real-time factor and error against RK3 at 0.5 ms of each ``(integrator, step)``."""
-    sc = load_scenario(EXAMPLES / f"{NAME}.toml").replace(
-        **{"simulation.duration_s": duration_s, "simulation.output_rate_hz": 250.0}
-    )
+    sc = scenario.replace(**{"simulation.output_rate_hz": 250.0})
+    duration_s = sc.simulation.duration_s
     ref = simulate(scenario=sc, integrator="runge_kutta3", time_step_s=5e-4)
     fz = [c for c in ref.data.columns if "_drive_" in c and c.endswith("_Fz_N")]
     f_ref = ref.data[fz].to_numpy()
@@ -278,7 +293,17 @@ def _cases(text: str) -> list[tuple[str, float]]:
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--duration", type=float, default=4.0, help="simulated seconds of the run")
+    ap.add_argument(
+        "--duration",
+        type=float,
+        default=None,
+        help="simulated seconds of the runs (default: the whole train over the line)",
+    )
+    ap.add_argument(
+        "--bridge",
+        default="seed003_curved_r100_10x20",
+        help="library bridge (default: ten curved 20 m spans, the issue's 200 m of line)",
+    )
     ap.add_argument("--calls", type=int, default=1000, help="evaluations per timing")
     ap.add_argument("--repeats", type=int, default=5, help="repeats per timing (minimum kept)")
     ap.add_argument(
@@ -288,9 +313,10 @@ def main(argv=None) -> None:
     )
     args = ap.parse_args(argv)
     REPEATS[0] = max(1, args.repeats)
-    bench(args.duration, args.calls)
+    scenario = benchmark_scenario(args.bridge, args.duration)
+    bench(scenario, args.calls)
     if args.integrators:
-        compare_integrators(args.duration, _cases(args.integrators))
+        compare_integrators(scenario, _cases(args.integrators))
 
 
 if __name__ == "__main__":

@@ -46,6 +46,16 @@ def seed003_curved_r100() -> LineSpec:
     return LineSpec("seed003_curved_r100", (SpanSpec(20.0, radius_m=100.0),) * 3, source=_SRC)
 
 
+def seed003_curved_r100_10x20() -> LineSpec:
+    """Ten curved 20 m spans of plan radius R = 100 m: the 200 m of line of issue 5's
+    performance benchmark (the train at 30 km/h for 24 s)."""
+    return LineSpec(
+        "seed003_curved_r100_10x20",
+        (SpanSpec(20.0, radius_m=100.0),) * 10,
+        source="seed 003 sec. 2.2.2 (span length, radius); ten spans: issue 5 benchmark line",
+    )
+
+
 def seed003_curved_r170() -> LineSpec:
     """Three curved 20 m spans, R = 170 m, curving left (seed 003 section 3.2 field test)."""
     return LineSpec("seed003_curved_r170", (SpanSpec(20.0, radius_m=170.0),) * 3, source=_SRC)
@@ -68,6 +78,7 @@ BRIDGES: dict[str, Callable[[], LineSpec]] = {
         seed003_single_25,
         seed003_straight_3x25,
         seed003_curved_r100,
+        seed003_curved_r100_10x20,
         seed003_curved_r170,
         seed003_mixed_line,
     )

@@ -279,3 +279,27 @@ def test_bad_inputs_name_the_key(factory, key: str) -> None:
     with pytest.raises(ValueError, match=key) as info:
         factory()
     assert "invalid" in str(info.value) and "must" in str(info.value)
+
+
+@pytest.mark.parametrize("s_lo, s_hi", [(10.0, 40.0), (60.0, 110.0), (125.0, 150.0)])
+def test_closed_form_projection_on_a_constant_curvature_run(s_lo, s_hi):
+    # Guesses on one straight or arc take the closed-form foot point (no Newton): it must give
+    # the stations and offsets the points were built from, and the same answer as Newton
+    # (guesses that straddle two runs, so the fast path does not apply).
+    al = Alignment(
+        [Straight(50.0), Arc(70.0, radius_m=100.0, direction=1, cant_rad=0.05), Straight(50.0)]
+    )
+    rng = np.random.default_rng(3)
+    s = np.sort(rng.uniform(s_lo, s_hi, 32))
+    y, z = rng.uniform(-0.6, 0.6, 32), rng.uniform(-1.0, 1.5, 32)
+    pos, rot = al.position_and_frame(s)
+    pts = pos + y[:, None] * rot[:, :, 1] + z[:, None] * rot[:, :, 2]
+    guess = np.clip(s + rng.uniform(-0.05, 0.05, 32), s_lo, s_hi)
+    fast = al.project_frame(pts, guess)
+    np.testing.assert_allclose(fast.s, s, atol=1e-10)
+    np.testing.assert_allclose(fast.y, y, atol=1e-10)
+    np.testing.assert_allclose(fast.z, z, atol=1e-10)
+    np.testing.assert_allclose(fast.heading, al.heading(s), atol=1e-12)
+    newton = al.project_frame(pts, np.where(np.arange(32) == 0, 49.0 if s_lo > 50 else 51.0, guess))
+    np.testing.assert_allclose(fast.s, newton.s, atol=1e-10)
+    np.testing.assert_allclose(fast.y, newton.y, atol=1e-10)

@@ -24,8 +24,9 @@ Everything constant is arranged once, at construction:
 * the normal, heading, lateral and lever vectors of all tyres are rows of one (14, nt) array,
   so that the normal velocity and both slip velocities are one product and one sum.
 
-Only the track lookups (:meth:`Alignment.project`, heading, cant and curvature) and the
-carriers' poses and Jacobians are computed outside this module.
+Only the track lookup (:meth:`Alignment.project_frame`: stations, offsets, heading, cant and
+curvature in one pass) and the carriers' poses and Jacobians are computed outside this
+module.
 """
 
 from __future__ import annotations
@@ -36,7 +37,7 @@ import numpy as np
 
 from vbi.systems.carriers import Carriers
 from vbi.systems.tyre_set import RUNNING, PrescribedTravel, TyreSet
-from vbi.track.geometry import Alignment
+from vbi.track.geometry import Alignment, TrackProjection
 
 
 class ContactKinematics(NamedTuple):
@@ -223,15 +224,15 @@ class TyreKinematics:
         self._cant_rates = rates if np.any(rates != 0.0) else None
         self._guess: tuple[float, np.ndarray, np.ndarray] | None = None
 
-    def _project(self, pts: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _project(self, pts: np.ndarray, t: float) -> TrackProjection:
         guess = None
         if self._guess is not None and self._guess[1].size == pts.shape[0]:
             t0, s_prev, sd_prev = self._guess
             guess = s_prev + sd_prev * (t - t0)
         try:
-            return self.alignment.project(pts, guess, tol_m=self.projection_tol_m)
+            return self.alignment.project_frame(pts, guess, tol_m=self.projection_tol_m)
         except ValueError:
-            return self.alignment.project(pts, None, tol_m=self.projection_tol_m)
+            return self.alignment.project_frame(pts, None, tol_m=self.projection_tol_m)
 
     def __call__(self, x: np.ndarray, t: float = 0.0) -> ContactKinematics:
         """Contact geometry and rigid-track deflections from the plant state ``x`` at ``t`` [s].
@@ -247,15 +248,8 @@ class TyreKinematics:
         packed[:, :, 4] = vo.T
         packed[:, :, 5] = w.T
         world = packed.reshape(3, 6 * nb) @ self._gather
-        s, yc, zc = self._project(world[:, :n_pts].T, t)
-        angles = np.empty((2, n_pts))
-        angles[0] = al.heading(s)
-        angles[1] = al.cant(s)
-        kap_all = al.curvature(s)
+        s, yc, zc, _, _, kap_all, trig = self._project(world[:, :n_pts].T, t)
         kap = kap_all[:nt]
-        trig = np.empty((2, 2, n_pts))  # [cos; sin] x [heading; cant]
-        np.cos(angles, out=trig[0])
-        np.sin(angles, out=trig[1])
         ch, sh = trig[0, 0, :nt], trig[1, 0, :nt]
         cp, sp = trig[0, 1, :nt], trig[1, 1, :nt]
         # world -> track basis (t, n, Z, t, n): centre offsets, spin axes, v_o and w together

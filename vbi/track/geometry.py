@@ -42,7 +42,9 @@ References
 from __future__ import annotations
 
 import math
+from bisect import bisect_right
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -56,7 +58,15 @@ from vbi.track.segments import (
     equilibrium_cant,
 )
 
-__all__ = ["Alignment", "Arc", "Clothoid", "Segment", "Straight", "equilibrium_cant"]
+__all__ = [
+    "Alignment",
+    "Arc",
+    "Clothoid",
+    "Segment",
+    "Straight",
+    "TrackProjection",
+    "equilibrium_cant",
+]
 
 # 4 nodes: exact to rounding for <= 0.2 rad of heading change per station interval (the
 # Gauss-Legendre remainder ~ (k h)^8 (4!)^4 / (9 (8!)^3) h ~ 1e-15 h).
@@ -67,6 +77,38 @@ _MAX_STATION_TURN_RAD = 0.2
 _TREE_SPACING_M = 2.0
 # Columns of the station table.
 _S, _X, _Y, _TH, _K, _A, _PHI, _DPHI = range(8)
+# A run of constant curvature is projected in closed form when it turns by less than this
+# [rad] (the branch cut of the angle about its centre lies opposite the run's middle).
+_RUN_MAX_TURN_RAD = 2.0 * math.pi - 1.0
+# ... and when every point is farther than this fraction of the radius from the centre.
+_RUN_MIN_RADIUS_FRACTION = 0.1
+
+
+class TrackProjection(NamedTuple):
+    """Projection of points on the alignment with the track frame at their stations.
+
+    All arrays have shape ``(n,)`` except ``trig``; see :meth:`Alignment.project_frame`.
+    """
+
+    s: np.ndarray  #: station [m]
+    y: np.ndarray  #: canted lateral offset [m], left positive
+    z: np.ndarray  #: canted vertical offset [m]
+    heading: np.ndarray  #: heading [rad] at ``s`` (counter-clockwise from +X)
+    cant: np.ndarray  #: signed cant [rad] at ``s`` (positive: right rail up)
+    curvature: np.ndarray  #: signed horizontal curvature [1/m] at ``s``
+    trig: np.ndarray  #: (2, 2, n): ``[cos; sin]`` of ``[heading; cant]``
+
+    @property
+    def tangent(self) -> np.ndarray:
+        """Unit horizontal tangents ``(cos theta, sin theta, 0)``, shape ``(n, 3)``."""
+        c, s = self.trig[:, 0]
+        return np.stack((c, s, np.zeros_like(c)), axis=-1)
+
+    @property
+    def lateral_normal(self) -> np.ndarray:
+        """Unit horizontal normals to the left ``(-sin theta, cos theta, 0)``, ``(n, 3)``."""
+        c, s = self.trig[:, 0]
+        return np.stack((-s, c, np.zeros_like(c)), axis=-1)
 
 
 class Alignment:
@@ -249,6 +291,44 @@ class Alignment:
         # metres away.
         self._tree_stride = max(1, round(_TREE_SPACING_M / spacing))
         self._tree = cKDTree(body[:: self._tree_stride, _X : _Y + 1])
+        self._build_runs()
+
+    def _build_runs(self) -> None:
+        """Maximal runs of constant curvature (straights, arcs and the end extensions).
+
+        ``self._run_starts`` holds their first stations (for :func:`bisect.bisect_right`) and
+        ``self._runs`` per run ``(lo, hi, k, s_m, x, y, cos, sin)``: bounds [m], curvature
+        [1/m], an anchor station ``s_m`` (the middle of a finite run) with its point and the
+        cosine and sine of its heading; ``None`` for a run that is not projected in closed form
+        (a clothoid, or a run turning by more than ``_RUN_MAX_TURN_RAD``).
+        """
+        spans: list[list] = [[-math.inf, 0.0, 0.0]]  # [lo, hi, k]; the extension before 0
+        for i, seg in enumerate(self._segments):
+            k = seg.curvature_start if seg.curvature_rate == 0.0 else math.nan
+            lo, hi = float(self._bounds[i]), float(self._bounds[i + 1])
+            if spans[-1][2] == k:  # nan never compares equal: clothoids stay apart
+                spans[-1][1] = hi
+            else:
+                spans.append([lo, hi, k])
+        if spans[-1][2] == 0.0:
+            spans[-1][1] = math.inf
+        else:
+            spans.append([self._length, math.inf, 0.0])
+        runs = []
+        for lo, hi, k in spans:
+            if math.isnan(k) or (k != 0.0 and abs(k) * (hi - lo) > _RUN_MAX_TURN_RAD):
+                runs.append(None)
+                continue
+            # anchor in the middle (1 m into the extensions of an infinite run)
+            lo_f = lo if math.isfinite(lo) else min(hi, 0.0) - 1.0
+            hi_f = hi if math.isfinite(hi) else max(lo, self._length) + 1.0
+            s_m = 0.5 * (lo_f + hi_f)
+            row, h = self._rows(np.array([s_m]))
+            x, y = self._xy(row, h)
+            th = float(self._heading(row, h)[0])
+            runs.append((lo, hi, k, s_m, float(x[0]), float(y[0]), math.cos(th), math.sin(th)))
+        self._run_starts = [lo for lo, _, _ in spans]
+        self._runs = tuple(runs)
 
     # ------------------------------------------------------------------ properties
     @property
@@ -392,7 +472,9 @@ class Alignment:
         ``position(s) + y n_c + z u_c == P``. The step is the exact foot point on the osculating
         circle, ``ds = atan2(k d_t, 1 - k d_n) / k`` (exact on straights and arcs), divided by the
         Halley factor ``1 - f f'' / (2 f'^2)`` with ``f'' = a d_n`` for the curvature rate ``a``
-        of clothoids (cubic convergence).
+        of clothoids (cubic convergence). With ``s_guess`` in a run of constant curvature
+        (straights and arcs, joined while their curvature is equal) the foot point is the
+        closed form on that line or circle, without iteration, when it falls in the run.
 
         Parameters
         ----------
@@ -425,20 +507,92 @@ class Alignment:
         The answer is the closest centreline point for points within the reach of the curve
         (``|y|`` below the smallest radius, and the alignment not coming back near itself).
         """
+        single = np.shape(points) == (3,)
+        r = self.project_frame(points, s_guess, tol_m=tol_m, max_iter=max_iter)
+        if single:
+            return r.s[0], r.y[0], r.z[0]
+        return r.s, r.y, r.z
+
+    def project_frame(
+        self,
+        points: ArrayLike,
+        s_guess: ArrayLike | None = None,
+        *,
+        tol_m: float = 1e-5,
+        max_iter: int = 12,
+    ) -> TrackProjection:
+        """:meth:`project` and the track frame at the projected stations, in one pass.
+
+        The heading, cant and curvature come from the station table at the final ``s`` (the
+        same values as :meth:`heading`, :meth:`cant` and :meth:`curvature` there), with their
+        cosines and sines.
+
+        Parameters
+        ----------
+        points : array_like
+            World points [m], shape ``(n, 3)`` (or ``(3,)``, giving arrays of shape ``(1,)``).
+        s_guess : array_like, optional
+            Stations [m] near the answer, shape ``(n,)`` (see :meth:`project`).
+        tol_m : float, optional
+            Tolerance [m] of the iteration (see :meth:`project`).
+        max_iter : int, optional
+            Iteration limit.
+
+        Returns
+        -------
+        TrackProjection
+            ``s`` [m], ``y`` [m], ``z`` [m], ``heading`` [rad], ``cant`` [rad], ``curvature``
+            [1/m] and ``trig`` (2, 2, n): ``[cos; sin]`` of ``[heading; cant]``.
+
+        Raises
+        ------
+        ValueError
+            As :meth:`project`.
+        """
         p = np.asarray(points, dtype=float)
-        single = p.shape == (3,)
-        p = p.reshape(1, 3) if single else p
+        p = p.reshape(1, 3) if p.shape == (3,) else p
         if p.ndim != 2 or p.shape[1] != 3:
             raise ValueError(f"points of shape {np.shape(points)} is invalid: must be (n, 3)")
         px, py = p[:, 0], p[:, 1]
+        s, dn = self._foot(px, py, s_guess, tol_m, max_iter)
+        row, h = self._rows(s)  # cant is only C0 at joints: evaluate it at the final s
+        angles = np.empty((2, s.size))
+        np.add(row[_TH], h * (row[_K] + 0.5 * row[_A] * h), out=angles[0])
+        np.add(row[_PHI], row[_DPHI] * h, out=angles[1])
+        trig = np.empty((2, 2, s.size))  # [cos; sin] x [heading; cant]
+        np.cos(angles, out=trig[0])
+        np.sin(angles, out=trig[1])
+        cp, sp = trig[0, 1], trig[1, 1]
+        dz = p[:, 2] - self._z0
+        yo = dn * cp - dz * sp
+        zo = dn * sp + dz * cp
+        return TrackProjection(s, yo, zo, angles[0], angles[1], row[_K] + row[_A] * h, trig)
+
+    def _foot(
+        self,
+        px: np.ndarray,
+        py: np.ndarray,
+        s_guess: ArrayLike | None,
+        tol_m: float,
+        max_iter: int,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Foot points: stations ``s`` [m] and horizontal offsets ``(P - c(s)) . n(s)`` [m]."""
         if s_guess is None:
-            n = p.shape[0]
-            _, idx = self._tree.query(p[:, :2], workers=-1 if n > 20000 else 1)
+            n = px.size
+            _, idx = self._tree.query(np.column_stack((px, py)), workers=-1 if n > 20000 else 1)
             row = self._cols.take(idx * self._tree_stride + 1, axis=1)
             s, h = row[_S].copy(), np.zeros(n)
             x, y = row[_X], row[_Y]
         else:
-            s = np.broadcast_to(np.asarray(s_guess, dtype=float), px.shape).copy()
+            s = np.asarray(s_guess, dtype=float)
+            if s.shape != px.shape:
+                s = np.broadcast_to(s, px.shape)
+            if s.size:
+                run = self._runs[bisect_right(self._run_starts, float(s[0])) - 1]
+                if run is not None:
+                    foot = self._foot_on_run(px, py, run)
+                    if foot is not None:
+                        return foot
             row, h = self._rows(s)
             x, y = self._xy(row, h)
         tol2 = tol_m * tol_m
@@ -459,25 +613,55 @@ class Alignment:
             s = s + ds
             if ds @ ds < tol2:
                 # Last (small) step: (P - c(s + d)) . n(s + d) = dn - k d (dt - d/2) + O(d^3).
-                dn = dn - k * ds * (dt - 0.5 * ds)
-                break
+                return s, dn - k * ds * (dt - 0.5 * ds)
             row, h = self._rows(s)
             x, y = self._xy(row, h)
+        if not (np.all(den > 0.0) and np.max(np.abs(ds)) < 1e-6):
+            raise ValueError(
+                f"project: no convergence in max_iter = {max_iter} iterations "
+                f"(max |ds| = {np.max(np.abs(ds)):.3g} m); points must lie within the "
+                "reach of the curve (|y| well below the radius)"
+            )
+        th = self._heading(row, h)
+        return s, (py - y) * np.cos(th) - (px - x) * np.sin(th)
+
+    @staticmethod
+    def _foot_on_run(
+        px: np.ndarray, py: np.ndarray, run: tuple[float, ...]
+    ) -> tuple[np.ndarray, np.ndarray] | None:
+        """Closed-form foot points on the line or circle of a constant-curvature run.
+
+        With ``(a, b)`` the components of ``P`` minus the anchor point along the tangent and the
+        left normal at the anchor station ``s_m``, a straight gives ``s = s_m + a``, ``d_n = b``.
+        On a circle of radius ``R`` turning to the side ``g = sign(k)`` the centre lies at
+        ``(0, g R)``; with ``w = R - g b`` the foot point turns by ``atan2(a, w)`` about it,
+        ``s = s_m + R atan2(a, w)``, and ``d_n = g (R - rho)``, ``rho = hypot(a, w)``, is
+        evaluated as ``(b (R + w) - g a^2) / (R + rho)`` (no cancellation of ``R - rho``).
+
+        Returns
+        -------
+        tuple of ndarray or None
+            ``(s, d_n)`` [m], or ``None`` if a foot point leaves the run or a point lies near
+            the centre of curvature (then the iteration decides).
+        """
+        lo, hi, k, s_m, x_m, y_m, c, sn = run
+        dx, dy = px - x_m, py - y_m
+        a = dx * c + dy * sn
+        b = dy * c - dx * sn
+        if k == 0.0:
+            s, dn = a + s_m, b
         else:
-            if not (np.all(den > 0.0) and np.max(np.abs(ds)) < 1e-6):
-                raise ValueError(
-                    f"project: no convergence in max_iter = {max_iter} iterations "
-                    f"(max |ds| = {np.max(np.abs(ds)):.3g} m); points must lie within the "
-                    "reach of the curve (|y| well below the radius)"
-                )
-            th = self._heading(row, h)
-            dn = (py - y) * np.cos(th) - (px - x) * np.sin(th)
-        row, h = self._rows(s)  # cant is only C0 at joints: evaluate it at the final s
-        phi = row[_PHI] + row[_DPHI] * h
-        cp, sp = np.cos(phi), np.sin(phi)
-        dz = p[:, 2] - self._z0
-        yo = dn * cp - dz * sp
-        zo = dn * sp + dz * cp
-        if single:
-            return s[0], yo[0], zo[0]
-        return s, yo, zo
+            g, r = math.copysign(1.0, k), 1.0 / abs(k)
+            w = r - g * b
+            rho = np.hypot(a, w)
+            if rho.min() < _RUN_MIN_RADIUS_FRACTION * r:
+                return None
+            s = np.arctan2(a, w)
+            s *= r
+            s += s_m
+            dn = b * (r + w)
+            dn -= g * (a * a)
+            dn /= r + rho
+        if s.min() < lo or s.max() > hi:
+            return None
+        return s, dn

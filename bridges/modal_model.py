@@ -74,8 +74,10 @@ class TabulatedModeShapes:
 
     Values and slopes at the grid points define a C1 interpolant. Outside the grid the contact
     is off the bridge: the shapes ramp linearly from their end values to zero over
-    ``taper_m`` (a short transition onto rigid ground, so that a deck whose ends move, e.g.
-    girders hung from flexible pier caps, gives the wheel no step), and are zero beyond.
+    ``taper_m`` (a transition onto rigid ground, so that a deck whose ends move, e.g. girders
+    hung from flexible pier caps, gives the wheel no step; a line model uses the length of a
+    rigid approach span hinged on the end cap, :class:`bridges.running_sampler.
+    RunningSurfaceSampler`), and are zero beyond.
 
     Attributes
     ----------

@@ -123,6 +123,9 @@ class RunningSurfaceSampler:
         Row of each sensor in the operators.
     length_m : float
         Length of the line, first pier to last pier [m].
+    approach_m : float
+        Length of the rigid approach spans beyond the ends (the shorter end span) [m]: the
+        shapes' end taper (:meth:`tabulate`).
     """
 
     def __init__(self, line: BridgeLine, *, lines: Sequence[str] | None = None) -> None:
@@ -145,6 +148,8 @@ class RunningSurfaceSampler:
         }
         self.sensors_m = {k: float(self.s_m[i]) for k, i in self.sensor_stations.items()}
         self.length_m = float(line.spec.pier_stations_m[-1])
+        spans = line.spec.spans
+        self.approach_m = float(min(spans[0].length_m, spans[-1].length_m))
         self._gradient = self._gradient_matrix()
 
     @property
@@ -169,9 +174,15 @@ class RunningSurfaceSampler:
         return (self._gradient @ v.reshape(self.n_stations, -1)).reshape(v.shape)
 
     def tabulate(self, values: np.ndarray) -> TabulatedModeShapes:
-        """Interpolable shapes from station values (n_stations, n_modes)."""
+        """Interpolable shapes from station values (n_stations, n_modes).
+
+        Beyond the line's ends the shapes ramp linearly to zero over :attr:`approach_m`, the
+        length of an end span: the line continues onto a rigid approach span hinged on the
+        end pier's cap and on fixed ground at its far end, so the running surface there
+        follows the cap's motion with a linear decay (no kink where a tyre leaves the line).
+        """
         v = np.asarray(values, dtype=float)
-        return TabulatedModeShapes(self.s_m, v, self.slopes(v))
+        return TabulatedModeShapes(self.s_m, v, self.slopes(v), taper_m=self.approach_m)
 
     def weights(self, s_m: ArrayLike) -> np.ndarray:
         """Interpolation matrix ``W`` with ``phi(s) = W @ phi(stations)``.

@@ -247,7 +247,9 @@ def test_sampled_shapes_equal_operator_shapes_and_sensors(frame):
     assert mm.length_m == pytest.approx(line.spec.pier_stations_m[-1])
     # between stations: a smooth field per span is interpolated to O(h^4) inside a span and
     # O(h^3) in its end cells (one-sided slopes; no slope across a joint: h = 0.5 m gives
-    # 3e-5 of the amplitude there); off the bridge the shapes vanish
+    # 3e-5 of the amplitude there); off the bridge the line continues on a rigid approach span
+    # (an end span long) hinged on the end cap: the shapes fall linearly from their end values
+    # to zero over it, and vanish beyond
     span = line.running.lines["drive_left"].span
     starts = np.array([g.path.s_start_m for g in line.girders])
     lengths = np.array([g.path.length_m for g in line.girders])
@@ -256,7 +258,12 @@ def test_sampled_shapes_equal_operator_shapes_and_sensors(frame):
     k = np.searchsorted(starts, mid, side="right") - 1
     exact = np.sin(np.pi * (mid - starts[k]) / lengths[k])
     np.testing.assert_allclose(sampler.weights(mid) @ field, exact, atol=5e-5)
-    assert np.all(mm.vertical.evaluate(np.array([-1.0, 80.0]))[0] == 0.0)
+    a, s0, s1 = sampler.approach_m, s[0], s[-1]
+    assert a == pytest.approx(min(lengths[0], lengths[-1]))
+    assert np.all(mm.vertical.evaluate(np.array([s0 - a - 0.1, s1 + a + 0.1]))[0] == 0.0)
+    ends = mm.vertical.evaluate(np.array([s0, s1]))[0]
+    half = mm.vertical.evaluate(np.array([s0 - 0.5 * a, s1 + 0.5 * a]))[0]
+    np.testing.assert_allclose(half, 0.5 * ends, atol=1e-12 * scale)
     # work-equivalent load: phi^T F = force * phi(s)
     F = sampler.load_vector(30.3, -2.0)
     np.testing.assert_allclose(

@@ -101,20 +101,19 @@ def test_train_bridge_converges_while_the_vehicle_changes_little(train_modes_tab
         assert _rel(t, q, 65, 80) < 0.01, f"{q}: 65 -> 80 modes changes {_rel(t, q, 65, 80):.2%}"
         assert _rel(t, q, 5, 80) > 0.5  # 5 modes miss the span's vertical bending (mode 7)
     # Seed 003 sec. 3.1: the driving-tyre force and the car body hardly depend on the modes
-    # kept. The peak tyre force: within 5 % of 80 modes at every count (measured: 4.9 % at 10
-    # modes, 1.6 % at 5, <= 1.2 % from 20 on). The car body's lateral
-    # floor acceleration: within 5 % once the basis holds the span's vertical bending (the
-    # line's first six modes are lateral and longitudinal; vertical bending from mode 7,
-    # 4.46 Hz, so 5 modes leave the deck vertically rigid).
+    # kept, the track irregularity governs them. The line's first six modes are lateral and
+    # longitudinal (vertical bending from mode 7, 4.46 Hz), so with 5 modes the deck is
+    # vertically rigid and the bridge acceleration is 2 % of the converged value; the car
+    # body's vertical floor acceleration is then within 3 % of it (measured: at most 10 % off
+    # at any count, at 20 modes) and the peak tyre force within 0.6 %.
     tyre = t[TYRE]
-    assert np.all(np.abs(tyre / tyre.loc[80] - 1.0) < 0.05)
-    lat = t.loc[t.index >= 10, FLOOR_L]
-    assert (lat.max() - lat.min()) / lat.loc[80] < 0.05
-    # Deviation from the paper, kept visible: the car body's vertical floor acceleration changes
-    # 17 % between 20 and 40 modes (bridge acceleration 3 %): our car body follows the deck's
-    # vibration more than the paper's (estimated secondary suspension, smoother stand-in
-    # irregularity). It does converge: within 5 % from 40 modes on.
-    assert _rel(t, FLOOR_V, 40, 80) < 0.05 and _rel(t, FLOOR_V, 65, 80) < 0.01
+    assert np.all(np.abs(tyre / tyre.loc[80] - 1.0) < 0.01)
+    floor = t[FLOOR_V] / t.loc[80, FLOOR_V] - 1.0
+    assert np.all(np.abs(floor) < 0.15), floor.to_dict()
+    assert abs(floor.loc[5]) < 0.05
+    # and both floor accelerations converge: within 2 % from 40 modes on
+    for q in (FLOOR_V, FLOOR_L):
+        assert _rel(t, q, 40, 80) < 0.02 and _rel(t, q, 65, 80) < 0.01
 
 
 @pytest.mark.parametrize("q", [DISP, ACC])

@@ -27,7 +27,7 @@ def _resolve_scenario(name: str | None) -> Path:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from vbi.plots import plot_acceleration_psd, plot_time_histories
+    from vbi.plots import plot_acceleration_psd, plot_paper_panels, plot_time_histories
     from vbi.scenario import load_scenario
     from vbi.simulate import simulate
 
@@ -55,6 +55,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
         psd = plot_acceleration_psd(result, out / "acceleration_psd.png")
         if psd:
             files["acceleration_psd"] = psd
+        panels = plot_paper_panels(result, out / "paper_panels.png")
+        if panels:
+            files["paper_panels"] = panels
     named = {k: v for k, v in result.summary.items() if ":" not in k}
     for k, v in named.items():
         print(f"  {k:45s} {v: .6g}")

@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -348,7 +349,9 @@ TYRE_STUDY_QUANTITIES = (
 )
 
 
-def tyre_model_study(scenario: Scenario, cases: dict | None = None):
+def tyre_model_study(
+    scenario: Scenario, cases: dict | None = None, figure: str | Path | None = None
+):
     """Run ``scenario`` once per tyre-model case and tabulate seed 003's peak quantities.
 
     Parameters
@@ -357,6 +360,9 @@ def tyre_model_study(scenario: Scenario, cases: dict | None = None):
         The base case, e.g. ``vbi/examples/sms_tyre_iwtcm_vs_fiala.toml``.
     cases : dict, optional
         ``label -> overrides`` (default :data:`TYRE_STUDY_CASES`: IWTCM, FIALA 3 / 5 / 7 MN/m).
+    figure : str or Path, optional
+        PNG file for the cases' seed 003 Figure 9 panels overlaid
+        (:func:`vbi.plots.plot_paper_panels`).
 
     Returns
     -------
@@ -367,10 +373,16 @@ def tyre_model_study(scenario: Scenario, cases: dict | None = None):
 
     from vbi.simulate import simulate
 
-    rows = {}
+    rows, results = {}, {}
     for label, changes in (cases or TYRE_STUDY_CASES).items():
         r = simulate(scenario=scenario.replace(**changes))
         row = {q: r.summary.get(q, float("nan")) for q in TYRE_STUDY_QUANTITIES}
         row["real_time_factor"] = r.stats.get("real_time_factor", float("nan"))
         rows[label] = row
+        if figure is not None:
+            results[label] = r
+    if figure is not None:
+        from vbi.plots import plot_paper_panels
+
+        plot_paper_panels(results, figure)
     return pd.DataFrame.from_dict(rows, orient="index")

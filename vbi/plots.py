@@ -105,3 +105,80 @@ def plot_acceleration_psd(result: Result, path: str | Path) -> Path | None:
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+#: Seed 003 Figure 9's panels for a tyred multibody vehicle: (title, column, scale, unit,
+#: low-pass at 20 Hz). The lead car's front bogie and floor; the mid-span of span 2.
+PAPER_PANELS: tuple[tuple[str, str, float, str, bool], ...] = (
+    ("(a) driving-tyre radial force", "tyre_car1_front_drive_front_left_Fz_N", 1e-3, "kN", False),
+    ("(b) bogie vertical acceleration", "vehicle_car1_front_bogie_vertical_acceleration_mps2",
+     1.0, "m/s²", False),
+    ("(c) car-body vertical acceleration (floor)",
+     "vehicle_car1_floor_front_vertical_acceleration_mps2", 1.0, "m/s²", False),
+    ("(d) car-body lateral acceleration (floor)",
+     "vehicle_car1_floor_front_lateral_acceleration_mps2", 1.0, "m/s²", False),
+    ("(e) bridge vertical acceleration, 20 Hz low-pass", "bridge_span2_midspan_acceleration_mps2",
+     1.0, "m/s²", True),
+    ("(f) bridge lateral acceleration, 20 Hz low-pass",
+     "bridge_span2_midspan_lateral_acceleration_mps2", 1.0, "m/s²", True),
+)  # fmt: skip
+
+
+def plot_paper_panels(results: Result | dict[str, Result], path: str | Path) -> Path | None:
+    """Seed 003 Figure 9 style: six time histories of a tyred vehicle run, overlaid per case.
+
+    Parameters
+    ----------
+    results : Result or dict of str to Result
+        One run, or labelled runs to compare (e.g. IWTCM and FIALA at 3 MN/m, the output of
+        running :data:`vbi.diagram_3d.TYRE_STUDY_CASES`).
+    path : str or Path
+        PNG file to write.
+
+    Returns
+    -------
+    Path or None
+        The figure, or ``None`` if the runs have no tyred vehicle (no radial force of the lead
+        car's front-left driving tyre). Panels: that tyre, the lead car's front bogie and
+        front floor point, and span 2's mid-span (span 1 if the line has one span).
+    """
+    from vbi.results import BRIDGE_ACCELERATION_CUTOFF_HZ
+    from vbi.signals import lowpass
+
+    runs = results if isinstance(results, dict) else {results.scenario.name: results}
+    first = next(iter(runs.values())).data.columns
+
+    def column(name: str) -> str | None:
+        if name in first:
+            return name
+        alt = name.replace("span2_", "span1_")
+        return alt if alt in first else None
+
+    if column(PAPER_PANELS[0][1]) is None:  # no tyred vehicle
+        return None
+    panels = [(p, column(p[1])) for p in PAPER_PANELS]
+    panels = [(p, c) for p, c in panels if c is not None]
+    fig, axes = plt.subplots(
+        (len(panels) + 1) // 2, 2, figsize=(11, 2.6 * ((len(panels) + 1) // 2)), squeeze=False
+    )
+    for ax, ((title, _, scale, unit, filtered), col) in zip(axes.ravel(), panels, strict=False):
+        for label, r in runs.items():
+            t = r.data.index.to_numpy(dtype=float)
+            x = r.data[col].to_numpy(dtype=float)
+            if filtered and t.size > 16:
+                x = lowpass(x, 1.0 / float(np.median(np.diff(t))), BRIDGE_ACCELERATION_CUTOFF_HZ)
+            ax.plot(t, x * scale, lw=0.9, label=f"{label} (max |x| {np.abs(x).max() * scale:.3g})")
+        ax.set_title(title, fontsize=9, loc="left")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel(f"[{unit}]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, loc="best")
+    for ax in axes.ravel()[len(panels) :]:
+        ax.set_visible(False)
+    names = ", ".join(runs)
+    fig.suptitle(f"{names}: seed 003 Figure 9 quantities", fontsize=10)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

@@ -46,6 +46,7 @@ def test_run_writes_series_summary_and_figures(tmp_path, capsys):
     assert -0.5e-3 < summary["bridge_midspan_min_displacement_m"] < -0.377e-3
     assert (out / "time_histories.png").stat().st_size > 10_000
     assert (out / "acceleration_psd.png").stat().st_size > 10_000
+    assert not (out / "paper_panels.png").exists()  # no tyred vehicle: no seed 003 panels
 
 
 def test_bad_scenario_exits_nonzero_without_traceback(tmp_path):
@@ -79,3 +80,15 @@ def test_vehicle_modes_table(capsys, tmp_path):
     # lowest mode first, all within the requested band
     assert table["frequency_hz"].is_monotonic_increasing
     assert 0.05 < table["frequency_hz"].iloc[0] < table["frequency_hz"].iloc[-1] <= 25.0
+
+
+def test_run_of_a_tyred_vehicle_writes_the_paper_panels(tmp_path):
+    # seed 003 Figure 9's six panels for the suspended monorail train
+    out = tmp_path / "sms"
+    code = main(
+        ["run", "sms_straight_empty_40kmh", "--out", str(out)]
+        + ["--set", "simulation.duration_s=0.4", "--set", "bridge.n_modes=6"]
+        + ["--set", "bridge.substructure_modes=10"]
+    )
+    assert code == 0
+    assert (out / "paper_panels.png").stat().st_size > 20_000

@@ -281,6 +281,9 @@ def compare_integrators(scenario, cases: list[tuple[str, float]]) -> None:
             f"  {integrator:22s} {h * 1e3:5.2g}ms {st['real_time_factor']:7.3f} "
             f"{st['derivative_evaluations']:7d} {err:9.2e}  {peak_err[worst]:.2e} ({worst})"
         )
+        for q in PEAKS:
+            print(f"      {q:55s} {r.summary[q]: .5g} (ref {ref.summary[q]: .5g}, "
+                  f"{peak_err[q]:.1e})")  # fmt: skip
 
 
 def _cases(text: str) -> list[tuple[str, float]]:

@@ -345,6 +345,7 @@ TYRE_STUDY_QUANTITIES = (
     "car_body_floor_max_abs_lateral_acceleration_mps2",
     "bogie_max_abs_vertical_acceleration_mps2",
     "bridge_midspan_max_abs_acceleration_lowpass_20Hz_mps2",
+    "bridge_midspan_max_abs_lateral_acceleration_lowpass_20Hz_mps2",
     "bridge_midspan_min_displacement_m",
 )
 

@@ -145,6 +145,8 @@ AMP = "driving_tyre_max_radial_force_amplitude_N"
 FLOOR = "car_body_floor_max_abs_vertical_acceleration_mps2"
 BOGIE = "bogie_max_abs_vertical_acceleration_mps2"
 BRIDGE = "bridge_midspan_max_abs_acceleration_lowpass_20Hz_mps2"
+BRIDGE_LAT = "bridge_midspan_max_abs_lateral_acceleration_lowpass_20Hz_mps2"
+LAT = "car_body_floor_max_abs_lateral_acceleration_mps2"
 
 
 @pytest.fixture(scope="module")
@@ -172,11 +174,12 @@ def test_iwtcm_gives_larger_dynamic_tyre_forces_than_fiala_at_3_MN_per_m(tyre_st
         f"({(a[AMP] - b[AMP]) / 1e3:+.2f} kN; paper +3.15 kN); car-body floor vertical "
         f"{a[FLOOR]:.3f} / {b[FLOOR]:.3f} m/s^2 ({pct(FLOOR):+.1f} %; paper +24.6 %); bogie "
         f"{pct(BOGIE):+.1f} % (paper +25.5 %); bridge 20 Hz {a[BRIDGE]:.4f} / {b[BRIDGE]:.4f} "
-        f"m/s^2 ({pct(BRIDGE):+.1f} %; paper +20.0 %)"
+        f"m/s^2 ({pct(BRIDGE):+.1f} %; paper +20.0 %); bridge lateral {pct(BRIDGE_LAT):+.1f} % "
+        f"(paper +27.6 %); car-body lateral {pct(LAT):+.1f} % (paper +26.9 %)"
     )
     assert a[AMP] - b[AMP] > 1e3
     assert pct(FLOOR) > 5.0 and pct(BOGIE) > 5.0
-    assert pct(BRIDGE) > 0.0
+    assert pct(BRIDGE) > 0.0 and pct(BRIDGE_LAT) > 5.0
 
 
 def test_fiala_responses_grow_with_its_radial_stiffness(tyre_study):

@@ -353,7 +353,7 @@ def test_coupled_run_on_library_bridge_matches_modal_superposition(tmp_path, mon
 
     t = result.data.index.to_numpy()
     # the same start as vbi.simulate: static equilibrium with the load at s = 0 (it already
-    # rests on the 1 m taper before the first station), q_n = -P phi_n(0) / (m_n w_n^2)
+    # rests on the approach-span taper before the first station), q_n = -P phi_n(0) / (m_n w_n^2)
     x0 = np.zeros(2 * n)
     x0[:n] = -load * mm.vertical.evaluate(np.array([0.0]))[0][0] / (m * w**2)
     sol = scipy.integrate.solve_ivp(rhs, (0.0, t[-1]), x0, method="DOP853",

@@ -363,7 +363,8 @@ def tyre_model_study(
         ``label -> overrides`` (default :data:`TYRE_STUDY_CASES`: IWTCM, FIALA 3 / 5 / 7 MN/m).
     figure : str or Path, optional
         PNG file for the cases' seed 003 Figure 9 panels overlaid
-        (:func:`vbi.plots.plot_paper_panels`).
+        (:func:`vbi.plots.plot_paper_panels`); their Figure 10 spectra go to
+        ``<stem>_spectra.png`` beside it (:func:`vbi.plots.plot_paper_spectra`).
 
     Returns
     -------
@@ -383,7 +384,9 @@ def tyre_model_study(
         if figure is not None:
             results[label] = r
     if figure is not None:
-        from vbi.plots import plot_paper_panels
+        from vbi.plots import plot_paper_panels, plot_paper_spectra
 
         plot_paper_panels(results, figure)
+        figure = Path(figure)
+        plot_paper_spectra(results, figure.with_name(figure.stem + "_spectra.png"))
     return pd.DataFrame.from_dict(rows, orient="index")

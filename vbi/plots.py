@@ -182,3 +182,63 @@ def plot_paper_panels(results: Result | dict[str, Result], path: str | Path) -> 
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+#: Seed 003 Figure 10's panels: (title, column, scale, unit).
+SPECTRUM_PANELS: tuple[tuple[str, str, float, str], ...] = (
+    ("(a) driving-tyre radial force", "tyre_car1_front_drive_front_left_Fz_N", 1e-3, "kN"),
+    ("(b) bogie vertical acceleration", "vehicle_car1_front_bogie_vertical_acceleration_mps2",
+     1.0, "m/s²"),
+    ("(c) car-body vertical acceleration (floor)",
+     "vehicle_car1_floor_front_vertical_acceleration_mps2", 1.0, "m/s²"),
+    ("(d) bridge vertical acceleration", "bridge_span2_midspan_acceleration_mps2", 1.0, "m/s²"),
+)  # fmt: skip
+
+
+def plot_paper_spectra(
+    results: Result | dict[str, Result], path: str | Path, f_max_hz: float = 50.0
+) -> Path | None:
+    """Seed 003 Figure 10 style: single-sided amplitude spectra ``2 |FFT(x - mean)| / N`` of
+    the tyre force, bogie, car-body floor and bridge mid-span, overlaid per case.
+
+    Parameters
+    ----------
+    results : Result or dict of str to Result
+        One run, or labelled runs to compare.
+    path : str or Path
+        PNG file to write.
+    f_max_hz : float
+        Upper end of the frequency axis [Hz].
+
+    Returns
+    -------
+    Path or None
+        The figure, or ``None`` without a tyred vehicle (see :func:`plot_paper_panels`).
+    """
+    runs = results if isinstance(results, dict) else {results.scenario.name: results}
+    first = next(iter(runs.values())).data.columns
+    if SPECTRUM_PANELS[0][1] not in first:
+        return None
+    fig, axes = plt.subplots(2, 2, figsize=(11, 6.5), squeeze=False)
+    for ax, (title, col, scale, unit) in zip(axes.ravel(), SPECTRUM_PANELS, strict=True):
+        col = col if col in first else col.replace("span2_", "span1_")
+        for label, r in runs.items():
+            if col not in r.data.columns:
+                continue
+            t = r.data.index.to_numpy(dtype=float)
+            x = r.data[col].to_numpy(dtype=float) * scale
+            amp = 2.0 * np.abs(np.fft.rfft(x - x.mean())) / x.size
+            f = np.fft.rfftfreq(x.size, float(np.median(np.diff(t))))
+            keep = (f > 0) & (f <= f_max_hz)
+            ax.semilogy(f[keep], np.maximum(amp[keep], 1e-12), lw=0.8, label=label)
+        ax.set_title(title, fontsize=9, loc="left")
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel(f"amplitude [{unit}]")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle(f"{', '.join(runs)}: amplitude spectra (seed 003 Figure 10)", fontsize=10)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

@@ -59,6 +59,11 @@ class SimulationConfig:
     )
     gravity_mps2: float = non_negative("gravitational acceleration [m/s^2]", 9.81)
     static_equilibrium: bool = value("start from static equilibrium under gravity", True)
+    steady_start: bool = value(
+        "start in quasi-static steady motion at speed (in a curve: swung out, the centripetal "
+        "load on guide and side forces) instead of at rest; multibody vehicles",
+        False,
+    )
     divergence_limit: float = positive("any |state| above this stops the run as diverged", 1e6)
 
 
@@ -379,6 +384,11 @@ def validate(scenario: Scenario) -> None:
     if irr.kind == "measured" and not irr.file:
         raise ScenarioError("irregularity.file is required when irregularity.kind = 'measured'")
     sim = scenario.simulation
+    if sim.steady_start and v.kind not in MULTIBODY_VEHICLES:
+        raise ScenarioError(
+            f"simulation.steady_start = true needs a multibody vehicle (vehicle.kind in "
+            f"{sorted(MULTIBODY_VEHICLES)}); got vehicle.kind = {v.kind!r}"
+        )
     if sim.output_rate_hz * sim.time_step_s > 1.0 + 1e-9 and sim.fixed_step:
         raise ScenarioError(
             f"simulation.output_rate_hz = {sim.output_rate_hz:g} is faster than the fixed step "

@@ -145,3 +145,10 @@ def test_lateral_profile_has_the_alignment_spectrum_and_its_own_phases():
     )
     assert two.lateral_left is not two.lateral_right
     assert np.abs(two.lateral_left.elevation_m - two.lateral_right.elevation_m).max() > 0
+
+
+def test_steady_start_needs_a_multibody_vehicle():
+    data = {"bridge": {"spans_m": [20.0]}, "vehicle": {"kind": "sprung_mass"}}
+    assert not scenario_from_dict(data).simulation.steady_start  # default: start at rest
+    with pytest.raises(ScenarioError, match=r"steady_start = true needs a multibody vehicle"):
+        scenario_from_dict({**data, "simulation": {"steady_start": True}})

@@ -12,7 +12,7 @@ import pytest
 from vbi.diagram import build_coupled_model
 from vbi.diagram_3d import tyre_model_study
 from vbi.scenario import load_scenario
-from vbi.simulate import simulate, static_equilibrium
+from vbi.simulate import simulate, solve_steady_motion, static_equilibrium
 from vehicles.suspended_monorail_params import SMSParameters
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "vbi" / "examples"
@@ -123,6 +123,74 @@ def test_curve_guides_and_side_forces_carry_the_centripetal_force(curve_run):
         f"quasi-static M V^2/R = {m_train * a_c:.0f} N"
     )
     assert got == pytest.approx(want, rel=0.02)
+    assert result.summary["contact_lift_off_fraction"] == 0.0
+
+
+def _net_lateral_tyre_force(d):
+    guide = _cols(d, "_guide_", end="_Fz_N")
+    right = d[[c for c in guide if c.endswith("right_Fz_N")]].sum(axis=1).to_numpy()
+    left = d[[c for c in guide if c.endswith("left_Fz_N")]].sum(axis=1).to_numpy()
+    side = d[_cols(d, "_drive_", end="_Fy_N")].sum(axis=1).to_numpy()
+    return right - left + side  # towards the centre (left curve)
+
+
+def test_steady_start_in_the_curve_carries_the_centripetal_force_from_t0():
+    # simulation.steady_start: the run starts in quasi-static steady curving (car bodies swung
+    # out, guide and side forces carrying M V^2/R) instead of at rest, so the 0.3 Hz sway of
+    # the car bodies that the start from static equilibrium sets off (see above) is absent.
+    sc = load_scenario(EXAMPLES / "sms_curve_r100_normal_30kmh.toml").replace(
+        **FEW_MODES,
+        **{
+            "vehicle.start_m": 24.5,
+            "simulation.duration_s": 2.0,
+            "simulation.output_rate_hz": 100.0,
+            "irregularity.kind": "none",
+            "simulation.steady_start": True,
+        },
+    )
+    V, R = sc.vehicle.speed_mps, 100.0
+    a_c = V**2 / R
+    # (1) the steady solution: a(q, w(q)) = a*, recomputed here (w the travel velocities, a*
+    # their rate of change along the motion, a central difference)
+    model = build_coupled_model(sc)
+    ctx = model.diagram.CreateDefaultContext()
+    static_equilibrium(model, ctx)
+    model.motion.start(ctx)
+    iterations = solve_steady_motion(model.diagram, ctx, motion=model.motion)
+    assert 0 < iterations <= 20
+    state = ctx.get_mutable_continuous_state()
+    q = state.get_generalized_position().CopyToVector()
+
+    def travel(qq):
+        st = ctx.get_mutable_continuous_state()
+        st.get_mutable_generalized_position().SetFromVector(qq)
+        st.get_mutable_generalized_velocity().SetZero()
+        model.motion.start(ctx)
+        return ctx.get_continuous_state().get_generalized_velocity().CopyToVector()
+
+    eps = 1e-3
+    w = travel(q)
+    target = (travel(q + eps * w) - travel(q - eps * w)) / (2 * eps)
+    travel(q)
+    a = model.diagram.EvalTimeDerivatives(ctx).get_generalized_velocity().CopyToVector()
+    assert np.max(np.abs(a - target)) < 1e-6 * G
+    assert np.max(np.abs(target)) == pytest.approx(a_c, rel=0.05)  # centripetal, car bodies
+    # (2) the run: the net lateral tyre force is M V^2/R from t = 0 and stays there
+    result = simulate(scenario=sc)
+    d = result.data
+    assert result.stats["newton_iterations_steady"] == iterations
+    m_train = 2 * P.car_mass_kg("normal")
+    net = _net_lateral_tyre_force(d) / (m_train * a_c)
+    mean = np.convolve(net, np.ones(20) / 20, mode="valid")  # 0.2 s means
+    print(f"net / (M V^2/R): t = 0 {net[0]:.4f}, 0.2 s means {mean.min():.4f}..{mean.max():.4f}")
+    # from static equilibrium at rest instead: -0.02 at t = 0, 0.2 s means 0.30 .. 1.66
+    assert net[0] == pytest.approx(1.0, abs=0.02)
+    assert np.all(np.abs(mean - 1.0) < 0.02)
+    assert np.all(np.abs(net - 1.0) < 0.03)  # with the bogies' and the bridge's vibrations
+    # (3) the car bodies move on the arc at V^2/R throughout: no sway
+    a_cb = d[[f"vehicle_car{c}_body_cg_lateral_acceleration_mps2" for c in (1, 2)]].to_numpy()
+    print(f"car body lateral acc. {a_cb.min():.4f}..{a_cb.max():.4f} m/s^2; V^2/R {a_c:.4f}")
+    np.testing.assert_allclose(a_cb, a_c, atol=0.03)  # from rest: 0 .. 1.34 m/s^2
     assert result.summary["contact_lift_off_fraction"] == 0.0
 
 

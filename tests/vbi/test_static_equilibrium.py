@@ -7,7 +7,7 @@ import pytest
 
 from vbi.diagram import build_coupled_model
 from vbi.scenario import load_scenario, scenario_from_dict
-from vbi.simulate import static_equilibrium
+from vbi.simulate import solve_steady_motion, static_equilibrium
 from vehicles.linear_models import RailwayCarParameters, hertz_constant
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "vbi" / "examples"
@@ -64,3 +64,33 @@ def test_equilibrium_has_zero_accelerations():
     model.vehicle.set_speed(model.vehicle.GetMyMutableContextFromRoot(ctx), 0.0)
     acc = model.diagram.EvalTimeDerivatives(ctx).get_generalized_velocity().CopyToVector()
     assert np.max(np.abs(acc)) < 1e-8 * 9.81
+
+
+@pytest.mark.parametrize(
+    "path, start_m",
+    [("bogie3d_mixed_line.toml", -10.0), ("sms_straight_empty_40kmh.toml", -20.0)],
+    ids=["bogie_3d", "sms_train"],
+)
+def test_steady_motion_on_a_rigid_straight_is_the_static_equilibrium(path, start_m):
+    # Parked on the rigid approach before the bridge: moving with the track on a straight adds
+    # no force (no slip, no deflection rate), so steady motion is the static equilibrium with
+    # the travel velocities.
+    sc = load_scenario(EXAMPLES / path).replace(
+        **{
+            "vehicle.start_m": start_m,
+            "irregularity.kind": "none",
+            "bridge.kind": "simply_supported",
+            "bridge.spans_m": [25.0],
+            "simulation.steady_start": True,
+        }
+    )
+    model, ctx, _ = _equilibrium(sc)
+    model.motion.start(ctx)
+    state = ctx.get_continuous_state()
+    q0 = state.get_generalized_position().CopyToVector()
+    v0 = state.get_generalized_velocity().CopyToVector()
+    assert np.max(np.abs(v0)) == pytest.approx(sc.vehicle.speed_mps)  # travelling
+    solve_steady_motion(model.diagram, ctx, motion=model.motion)
+    state = ctx.get_continuous_state()
+    np.testing.assert_allclose(state.get_generalized_position().CopyToVector(), q0, atol=1e-9)
+    np.testing.assert_allclose(state.get_generalized_velocity().CopyToVector(), v0, atol=1e-9)

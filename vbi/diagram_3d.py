@@ -350,10 +350,52 @@ TYRE_STUDY_QUANTITIES = (
 )
 
 
+def run_tyre_cases(scenario: Scenario, cases: dict | None = None) -> dict:
+    """Run ``scenario`` once per tyre-model case.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The base case, e.g. ``vbi/examples/sms_tyre_iwtcm_vs_fiala.toml``.
+    cases : dict, optional
+        ``label -> overrides`` (default :data:`TYRE_STUDY_CASES`: IWTCM, FIALA 3 / 5 / 7 MN/m).
+
+    Returns
+    -------
+    dict of str to vbi.results.Result
+        One result per case, in the order of ``cases``.
+    """
+    from vbi.simulate import simulate
+
+    return {
+        label: simulate(scenario=scenario.replace(**changes))
+        for label, changes in (cases or TYRE_STUDY_CASES).items()
+    }
+
+
+def tyre_study_table(results: dict):
+    """Seed 003's peak quantities of tyre-model runs (:func:`run_tyre_cases`) as a table.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per case, columns :data:`TYRE_STUDY_QUANTITIES` plus ``real_time_factor``.
+    """
+    import pandas as pd
+
+    rows = {}
+    for label, r in results.items():
+        row = {q: r.summary.get(q, float("nan")) for q in TYRE_STUDY_QUANTITIES}
+        row["real_time_factor"] = r.stats.get("real_time_factor", float("nan"))
+        rows[label] = row
+    return pd.DataFrame.from_dict(rows, orient="index")
+
+
 def tyre_model_study(
     scenario: Scenario, cases: dict | None = None, figure: str | Path | None = None
 ):
-    """Run ``scenario`` once per tyre-model case and tabulate seed 003's peak quantities.
+    """Run ``scenario`` once per tyre-model case and tabulate seed 003's peak quantities
+    (:func:`run_tyre_cases`, :func:`tyre_study_table`).
 
     Parameters
     ----------
@@ -371,22 +413,11 @@ def tyre_model_study(
     pandas.DataFrame
         One row per case, columns :data:`TYRE_STUDY_QUANTITIES` plus ``real_time_factor``.
     """
-    import pandas as pd
-
-    from vbi.simulate import simulate
-
-    rows, results = {}, {}
-    for label, changes in (cases or TYRE_STUDY_CASES).items():
-        r = simulate(scenario=scenario.replace(**changes))
-        row = {q: r.summary.get(q, float("nan")) for q in TYRE_STUDY_QUANTITIES}
-        row["real_time_factor"] = r.stats.get("real_time_factor", float("nan"))
-        rows[label] = row
-        if figure is not None:
-            results[label] = r
+    results = run_tyre_cases(scenario, cases)
     if figure is not None:
         from vbi.plots import plot_paper_panels, plot_paper_spectra
 
         plot_paper_panels(results, figure)
         figure = Path(figure)
         plot_paper_spectra(results, figure.with_name(figure.stem + "_spectra.png"))
-    return pd.DataFrame.from_dict(rows, orient="index")
+    return tyre_study_table(results)

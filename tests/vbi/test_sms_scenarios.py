@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from vbi.diagram import build_coupled_model
-from vbi.diagram_3d import tyre_model_study
+from vbi.diagram_3d import tyre_study_table
 from vbi.scenario import load_scenario
 from vbi.simulate import simulate, solve_steady_motion, static_equilibrium
 from vehicles.suspended_monorail_params import SMSParameters
@@ -218,10 +218,10 @@ LAT = "car_body_floor_max_abs_lateral_acceleration_mps2"
 
 
 @pytest.fixture(scope="module")
-def tyre_study():
+def tyre_study(sms_tyre_cases):
     # The whole example (30 modes, the train over the three spans: 10 s) once per tyre model:
     # IWTCM and FIALA at 3, 5, 7 MN/m (seed 003 Figure 9 and Table 4); peaks of the passage.
-    table = tyre_model_study(load_scenario(EXAMPLES / "sms_tyre_iwtcm_vs_fiala.toml"))
+    table = tyre_study_table(sms_tyre_cases)
     print("\n" + table.T.to_string(float_format=lambda x: f"{x:.5g}"))
     return table
 

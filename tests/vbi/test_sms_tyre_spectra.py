@@ -7,17 +7,12 @@ The paper: the tyre-force spectrum is larger over the whole range; the bogie's i
 below 5.5 Hz, and the bridge's is larger over the whole range.
 """
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 from vbi.plots import plot_paper_spectra
-from vbi.scenario import load_scenario
 from vbi.signals import band_rms
-from vbi.simulate import simulate
 
-EXAMPLES = Path(__file__).resolve().parents[2] / "vbi" / "examples"
 BANDS = [(0.5, 5.5), (5.5, 23.7), (7.35, 40.0), (23.7, 60.0)]
 LOW, MID, HIGH, TOP = range(4)
 COLUMNS = {
@@ -29,13 +24,8 @@ COLUMNS = {
 
 
 @pytest.fixture(scope="module")
-def runs():
-    base = load_scenario(EXAMPLES / "sms_tyre_iwtcm_vs_fiala.toml")
-    fiala = {"contact.tyre_model": "fiala", "contact.tyre_radial_stiffness_N_per_m": 3e6}
-    return {
-        "IWTCM": simulate(scenario=base),
-        "FIALA 3 MN/m": simulate(scenario=base.replace(**fiala)),
-    }
+def runs(sms_tyre_cases):
+    return {"IWTCM": sms_tyre_cases["iwtcm"], "FIALA 3 MN/m": sms_tyre_cases["fiala_3MN"]}
 
 
 @pytest.fixture(scope="module")

@@ -83,6 +83,18 @@ def static_equilibrium(
     )  # fmt: skip
 
 
+def _jacobian(fun, q: np.ndarray, f0: np.ndarray) -> np.ndarray:
+    """Forward-difference Jacobian of ``fun`` at ``q`` (``f0 = fun(q)``), steps
+    ``1e-7 max(|q|, 1e-4)``."""
+    h = 1e-7 * np.maximum(np.abs(q), 1e-4)
+    jac = np.empty((f0.size, q.size))
+    for j in range(q.size):
+        qp = q.copy()
+        qp[j] += h[j]
+        jac[:, j] = (fun(qp) - f0) / h[j]
+    return jac
+
+
 def solve_static_equilibrium(
     diagram,
     context,
@@ -142,12 +154,7 @@ def solve_static_equilibrium(
         for it in range(1, max_iterations + 1):
             if np.max(np.abs(r)) < tolerance * g:
                 return it - 1
-            h = 1e-7 * np.maximum(np.abs(q), 1e-4)
-            jac = np.empty((r.size, q.size))
-            for j in range(q.size):
-                qp = q.copy()
-                qp[j] += h[j]
-                jac[:, j] = (accel(qp) - r) / h[j]
+            jac = _jacobian(accel, q, r)
             try:
                 dq = np.linalg.solve(jac, -r)
             except np.linalg.LinAlgError:
@@ -292,12 +299,7 @@ def solve_steady_motion(
                         f"generalized position {worst}"
                     )
                 a0 = accel(q, w)
-                h = 1e-7 * np.maximum(np.abs(q), 1e-4)
-                jac = np.empty((r.size, q.size))
-                for j in range(q.size):
-                    qp = q.copy()
-                    qp[j] += h[j]
-                    jac[:, j] = (accel(qp, w) - a0) / h[j]
+                jac = _jacobian(lambda qq, w=w: accel(qq, w), q, a0)
                 try:
                     dq = np.linalg.solve(jac, -r)
                 except np.linalg.LinAlgError:

@@ -95,6 +95,16 @@ def _jacobian(fun, q: np.ndarray, f0: np.ndarray) -> np.ndarray:
     return jac
 
 
+def _newton_step(jac: np.ndarray, r: np.ndarray, what: str) -> np.ndarray:
+    """Newton correction ``-J^-1 r``; a singular ``J`` is a :class:`StaticEquilibriumError`."""
+    try:
+        return np.linalg.solve(jac, -r)
+    except np.linalg.LinAlgError:
+        raise StaticEquilibriumError(
+            f"{what}: singular stiffness (a body without support? every contact lifted off?)"
+        ) from None
+
+
 def solve_static_equilibrium(
     diagram,
     context,
@@ -155,13 +165,7 @@ def solve_static_equilibrium(
             if np.max(np.abs(r)) < tolerance * g:
                 return it - 1
             jac = _jacobian(accel, q, r)
-            try:
-                dq = np.linalg.solve(jac, -r)
-            except np.linalg.LinAlgError:
-                raise StaticEquilibriumError(
-                    "static equilibrium: singular stiffness (a body without support? every "
-                    "contact lifted off?)"
-                ) from None
+            dq = _newton_step(jac, r, "static equilibrium")
             step, norm0 = 1.0, np.max(np.abs(r))
             while True:
                 q_new = q + step * dq
@@ -300,13 +304,7 @@ def solve_steady_motion(
                     )
                 a0 = accel(q, w)
                 jac = _jacobian(lambda qq, w=w: accel(qq, w), q, a0)
-                try:
-                    dq = np.linalg.solve(jac, -r)
-                except np.linalg.LinAlgError:
-                    raise StaticEquilibriumError(
-                        "steady motion: singular stiffness (a body without support? every "
-                        "contact lifted off?)"
-                    ) from None
+                dq = _newton_step(jac, r, "steady motion")
                 # natural monotonicity test (Deuflhard): the simplified Newton correction
                 # J^-1 r(q + t dq) must shrink; it weighs the residual in position units, where
                 # the light, stiffly bushed hangers' large accelerations along the curved path

@@ -11,6 +11,8 @@ import os
 import sys
 from pathlib import Path
 
+from studies.sweep_cli import add_study_parser
+
 EXAMPLES_DIR = Path(__file__).parent / "examples"
 DEFAULT_SCENARIO = EXAMPLES_DIR / "sprung_mass.toml"
 
@@ -408,6 +410,7 @@ def build_parser() -> argparse.ArgumentParser:
     modes.add_argument("--out", help="output folder (default vbi_out/<bridge>_modes)")
     modes.set_defaults(func=_cmd_bridge_modes)
     bridge.set_defaults(func=lambda args: bridge.print_help() or 2)
+    add_study_parser(sub)  # vbi study run | status | plot (studies/sweep_cli.py)
     return parser
 
 

@@ -104,26 +104,35 @@ def _context():
 
 def _processes(jobs: Sequence[Case], summary, series, workers: int) -> Iterator[Outcome]:
     ex = ProcessPoolExecutor(max_workers=workers, mp_context=_context())
+    finished = False
     try:
         futures = [ex.submit(compute_case, c.scenario, c.key, c.values, summary, series)
                    for c in jobs]  # fmt: skip
         for f in as_completed(futures):
             yield f.result()
+        finished = True
     finally:
-        ex.shutdown(wait=True, cancel_futures=True)
+        # interrupted: the queued cases are cancelled and the study returns at once (a
+        # running case ends in its worker and is lost: it is not on disk)
+        ex.shutdown(wait=finished, cancel_futures=True)
 
 
 def _dask(
     jobs: Sequence[Case], summary, series, workers: int, scheduler: str | None
 ) -> Iterator[Outcome]:
+    import dask
     from dask.distributed import Client, LocalCluster
     from dask.distributed import as_completed as dask_completed
 
     cluster = None
     if scheduler is None:
-        cluster = LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
-        )
+        # the workers' statistical profiler samples the running case's stack every 10 ms
+        # (deep, through the Diagram's Python systems): about 10 % more CPU time per case
+        # (measured), and nobody reads it here
+        with dask.config.set({"distributed.worker.profile.enabled": False}):
+            cluster = LocalCluster(
+                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+            )
         client = Client(cluster)
     else:
         client = Client(scheduler)
@@ -237,9 +246,10 @@ def run_study(
     )  # fmt: skip
     records: dict[str, dict[str, Any] | None] = {}
     todo: list[Case] = []
+    queued: set[str] = set()
     reused = 0
     for c in cases:
-        if c.key in records or any(t.key == c.key for t in todo):
+        if c.key in records or c.key in queued:
             continue  # two cases resolving to one scenario are computed once
         rec = read_case(out, c.key, study.series)
         if rec is not None and (rec["status"] == "done" or not retry_failed):
@@ -254,6 +264,7 @@ def run_study(
                 on_case(records[c.key])
         else:
             todo.append(c)
+            queued.add(c.key)
     unique = len(records) + len(todo)
     progress = StudyProgress(study.name, unique, reused=reused, stream=stream, quiet=quiet)
     if backend == "serial" or not todo:
@@ -264,8 +275,8 @@ def run_study(
         outcomes = _dask(todo, study.summary, study.series, workers, scheduler)
     try:
         for outcome in outcomes:
+            rec = write_case(out, outcome[0], outcome[1])  # kept even if an output is wrong
             _check_outputs(study, outcome)
-            rec = write_case(out, outcome[0], outcome[1])
             records[rec["key"]] = rec
             progress.case(rec["status"])
             if on_case is not None:

@@ -15,7 +15,7 @@ def test_help_lists_every_subcommand(capsys):
         main(["--help"])
     assert info.value.code == 0
     out = capsys.readouterr().out
-    for cmd in ("run", "validate", "examples", "keys", "psd", "bridge", "vehicle"):
+    for cmd in ("run", "validate", "examples", "keys", "psd", "bridge", "vehicle", "study"):
         assert cmd in out
 
 

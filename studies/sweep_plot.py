@@ -57,6 +57,10 @@ def label(name: str) -> str:
     return f"{text}{f' {stat}' if stat else ''} [{unit}]"
 
 
+def _text(v) -> str:
+    return f"{v:g}" if isinstance(v, int | float) and not isinstance(v, bool) else str(v)
+
+
 def plot_study(
     table: pd.DataFrame, keys: Sequence[str], outputs: Sequence[str], folder: str | Path
 ) -> list[Path]:
@@ -66,6 +70,11 @@ def plot_study(
     folder.mkdir(parents=True, exist_ok=True)
     done = table[table.status == "done"]
     x, groups = keys[0], list(keys[1:])
+    if not pd.api.types.is_numeric_dtype(table[x]) or pd.api.types.is_bool_dtype(table[x]):
+        raise ValueError(
+            f"cannot plot against {x!r}: its values are not numbers (e.g. {table[x].iloc[0]!r}); "
+            "the first swept key of a study to plot must be numeric"
+        )
     files = []
     for q in outputs:
         fig, ax = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
@@ -75,7 +84,7 @@ def plot_study(
         elif groups:
             for value, part in done.groupby(groups, sort=True):
                 value = value if isinstance(value, tuple) else (value,)
-                name = ", ".join(f"{k} = {v:g}" for k, v in zip(groups, value, strict=True))
+                name = ", ".join(f"{k} = {_text(v)}" for k, v in zip(groups, value, strict=True))
                 part = part.sort_values(x)
                 ax.plot(part[x], part[q], "o-", ms=4, label=name)
             ax.legend(fontsize="small")

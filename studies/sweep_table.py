@@ -138,9 +138,12 @@ def is_grid(table: pd.DataFrame, keys: Sequence[str]) -> bool:
     if not keys:
         return False
     sub = table[list(keys)]
-    if sub.duplicated().any():
+    try:
+        if sub.duplicated().any():
+            return False
+        return len(sub) == int(np.prod([sub[k].nunique() for k in keys]))
+    except TypeError:  # list values (a swept list-valued key) are no coordinates
         return False
-    return len(sub) == int(np.prod([sub[k].nunique() for k in keys]))
 
 
 def to_xarray(table: pd.DataFrame, keys: Sequence[str], outputs: Sequence[str] | None = None):

@@ -178,3 +178,28 @@ def test_zip_is_not_a_grid(tmp_path, write_study):
     with pytest.raises(ValueError, match="not a full grid"):
         to_xarray(table, study.keys)
     assert not math.isnan(table[DISP].iloc[1])
+
+
+def test_list_and_text_values_and_their_plot(tmp_path, write_study):
+    # a list-valued key (the spans) and a text key (the integrator) swept as any other; the
+    # longer span deflects more under the same force (static P L^3 / (48 E I) grows as L^3)
+    from studies.sweep_plot import plot_study
+
+    params = (
+        '"bridge.spans_m" = [[20.0], [25.0]]\n"simulation.integrator" = ["radau3", "runge_kutta3"]'
+    )
+    study = load_study(write_study(tmp_path, params))
+    out = tmp_path / "out"
+    table = run_study(study, out, quiet=True)
+    assert (table.status == "done").all()
+    assert table["bridge.spans_m"].tolist() == [[20.0], [20.0], [25.0], [25.0]]
+    short, long_ = table[DISP].iloc[0], table[DISP].iloc[2]
+    assert long_ < short < 0
+    with pytest.raises(ValueError, match="not a full grid"):
+        to_xarray(table, study.keys)
+    with pytest.raises(ValueError, match="'bridge.spans_m': its values are not numbers"):
+        plot_study(table, study.keys, study.summary, out / "figures")
+    swapped = ("simulation.integrator", "bridge.spans_m")
+    with pytest.raises(ValueError, match="not numbers"):
+        plot_study(table, swapped, study.summary, out / "figures")
+    assert len(pd.read_parquet(out / "results.parquet")) == 4

@@ -1,5 +1,6 @@
-"""A speed sweep of a moving force over the simply supported beam, run by the sweep engine and
-checked against the analytic solution (issue 12: a physics number of the engine's table).
+"""A speed sweep of a moving force over the simply supported beam (the study file
+studies/moving_force_speed.toml), run by the sweep engine and checked against the analytic
+solution (issue 12: a physics number of the engine's table).
 
 Beam: the bundled moving_force case (L = 25 m, EI = 3.5e10 x 1.3901 N m^2, mu = 18358 kg/m,
 undamped, first frequency f1 = 4.09 Hz), P = 56407.5 N, 5 modes, radau3 at 2 ms. The force
@@ -15,6 +16,8 @@ Fryba, L. (1999). Vibration of Solids and Structures under Moving Loads, 3rd ed.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -22,6 +25,7 @@ from studies.sweep_run import run_study
 from studies.sweep_spec import load_study
 from studies.sweep_store import read_series
 
+STUDY = Path(__file__).resolve().parents[2] / "studies" / "moving_force_speed.toml"
 L, E, I, MU, P = 25.0, 3.5e10, 1.3901, 18358.0, 56407.5
 N_MODES = 5
 SPEEDS_KMH = [9.0, 18.0, 36.0, 72.0]
@@ -46,17 +50,11 @@ def fryba_midspan(t: np.ndarray, v: float, n_terms: int) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def sweep(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("speed_sweep")
-    path = folder / "speed.toml"
-    path.write_text(
-        'scenario = "moving_force"\n'
-        f'[set]\n"bridge.n_modes" = {N_MODES}\n"simulation.time_step_s" = 2e-3\n'
-        '"simulation.output_rate_hz" = 500.0\n'
-        f'[parameters]\n"vehicle.speed_kmh" = {SPEEDS_KMH}\n'
-        f'[outputs]\nsummary = ["{DISP}"]\nseries = ["{COLUMN}"]\n'
-    )
-    out = folder / "out"
-    return out, run_study(load_study(path), out, quiet=True)
+    study = load_study(STUDY)  # the study file a user runs, as it is
+    assert study.keys == ("vehicle.speed_kmh",) and list(study.parameters[0].values) == SPEEDS_KMH
+    assert study.scenario.bridge.n_modes == N_MODES and COLUMN in study.series
+    out = tmp_path_factory.mktemp("speed_sweep") / "out"
+    return out, run_study(study, out, quiet=True)
 
 
 def test_every_case_follows_fryba_series(sweep):

@@ -310,7 +310,24 @@ def mode_count_study(
         return resolve_case(sc.replace(**{"bridge.n_modes": int(n)}), **sim)
 
     table = _sweep("n_modes", counts, make, quantities, out_csv, sc.name, rest)
-    table = table.set_index("n_modes")[list(quantities)].sort_index()
+    return mode_convergence(table, quantities, key="n_modes")
+
+
+def mode_convergence(
+    table: pd.DataFrame, quantities: Sequence[str], *, key: str = "bridge.n_modes"
+) -> pd.DataFrame:
+    """The mode-count table of :func:`mode_count_study` from any table with one row per mode
+    count: a sweep engine study of ``bridge.n_modes`` (``studies/modes_bogie3d.toml``, its
+    ``results.parquet``) or the rows of this module.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index ``n_modes`` (ascending); per quantity ``<q>`` and ``<q>:rel_change`` (to the
+        largest count).
+    """
+    table = table.set_index(key)[list(quantities)].sort_index()
+    table.index = table.index.astype(int).rename("n_modes")
     ref = table.iloc[-1]
     for q in quantities:
         table[f"{q}:rel_change"] = (table[q] - ref[q]).abs() / abs(ref[q])
@@ -367,7 +384,24 @@ def time_step_study(
         return resolve_case(sc, **{**sim, "time_step_s": h, "fixed_step": True})
 
     table = _sweep("time_step_s", hs, make, quantities, out_csv, sc.name, rest)
-    table = table.set_index("time_step_s")[list(quantities)].sort_index(ascending=False)
+    return step_convergence(table, quantities, key="time_step_s")
+
+
+def step_convergence(
+    table: pd.DataFrame, quantities: Sequence[str], *, key: str = "simulation.time_step_s"
+) -> pd.DataFrame:
+    """The time-step table of :func:`time_step_study` from any table with one row per fixed
+    step: a sweep engine study of ``simulation.time_step_s`` (``studies/steps_bogie3d.toml``)
+    or the rows of this module.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index ``time_step_s`` (coarse to fine); per quantity ``<q>``, ``<q>:error`` against
+        the finest step and ``<q>:order`` (:func:`observed_orders`).
+    """
+    table = table.set_index(key)[list(quantities)].sort_index(ascending=False)
+    table.index = table.index.astype(float).rename("time_step_s")
     ref = table.iloc[-1]
     for q in quantities:
         table[f"{q}:error"] = (table[q] - ref[q]).abs()

@@ -15,9 +15,7 @@ scenario = "moving_force"
 design = "{design}"
 
 [set]
-"bridge.n_modes" = 5
-"simulation.duration_s" = {duration}
-{extra}
+{fixed}
 [outputs]
 summary = ["bridge_midspan_min_displacement_m", "bridge_midspan_max_abs_acceleration_mps2"]
 """
@@ -31,15 +29,18 @@ def _write(
     duration: float = 0.2,
     extra: str = "",
     name: str = "study.toml",
+    fixed: str | None = None,
 ) -> Path:
     path = Path(folder) / name
-    text = BASE.format(design=design, duration=duration, extra=extra)
+    if fixed is None:
+        fixed = f'"bridge.n_modes" = 5\n"simulation.duration_s" = {duration}\n{extra}'
+    text = BASE.format(design=design, fixed=fixed)
     path.write_text(text + "\n[parameters]\n" + parameters + "\n")
     return path
 
 
 @pytest.fixture
 def write_study():
-    """``write_study(folder, parameters=GRID, *, design, duration, extra)`` -> the study file
-    (``extra``: more lines of the ``[set]`` table)."""
+    """``write_study(folder, parameters=GRID, *, design, duration, extra, fixed)`` -> the study
+    file (``extra``: more lines of the ``[set]`` table; ``fixed``: the whole table instead)."""
     return _write

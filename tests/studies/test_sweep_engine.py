@@ -125,10 +125,8 @@ def test_failed_cases_are_recorded_and_the_others_finish(tmp_path, counted, writ
     # Solving ODEs II, sec. IV.2), so that case diverges; 0.1 ms (0.83) is stable. A start
     # past the bridge end fails the run check (vbi.validation) and is never simulated.
     params = '"simulation.time_step_s" = [1e-3, 1e-4]\n"vehicle.start_m" = [0.0, 30.0]'
-    extra = '"simulation.integrator" = "runge_kutta3"\n'
-    path = write_study(tmp_path, params, extra=extra)
-    path.write_text(path.read_text().replace('"bridge.n_modes" = 5', '"bridge.n_modes" = 20'))
-    study = load_study(path)
+    fixed = '"simulation.integrator" = "runge_kutta3"\n"bridge.n_modes" = 20\n'
+    study = load_study(write_study(tmp_path, params, fixed=fixed + '"simulation.duration_s" = 0.2'))
     out = tmp_path / "out"
     table = run_study(study, out, quiet=True)
     assert list(table.status) == ["done" if i == 2 else "failed" for i in range(4)]

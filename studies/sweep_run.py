@@ -247,7 +247,7 @@ def run_study(
     records: dict[str, dict[str, Any] | None] = {}
     todo: list[Case] = []
     queued: set[str] = set()
-    reused = 0
+    reused = invalid = 0
     for c in cases:
         if c.key in records or c.key in queued:
             continue  # two cases resolving to one scenario are computed once
@@ -260,6 +260,7 @@ def run_study(
                 c.key, "failed", c.values, error_type="ScenarioError", error=c.invalid
             )
             records[c.key] = write_case(out, bad)
+            invalid += 1
             if on_case is not None:
                 on_case(records[c.key])
         else:
@@ -267,6 +268,7 @@ def run_study(
             queued.add(c.key)
     unique = len(records) + len(todo)
     progress = StudyProgress(study.name, unique, reused=reused, stream=stream, quiet=quiet)
+    progress.failed = invalid  # recorded without a simulation
     if backend == "serial" or not todo:
         outcomes = _serial(todo, study.summary, study.series)
     elif backend == "processes":

@@ -3,6 +3,8 @@ clear error naming the key, the value and what is allowed, before any simulation
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -138,3 +140,15 @@ def test_an_output_the_scenario_lacks_is_named(tmp_path, write_study):
     path.write_text(path.read_text().replace("bridge_midspan_max_abs", "bridge_midspan_maxx_abs"))
     with pytest.raises(ScenarioError, match="'bridge_midspan_maxx_abs_acceleration_mps2' is not"):
         run_study(load_study(path), tmp_path / "out", quiet=True)
+
+
+@pytest.mark.parametrize(
+    ("name", "cases"),
+    [("moving_force_speed", 4), ("modes_bogie3d", 6), ("steps_bogie3d", 4)],
+)
+def test_the_shipped_study_files_are_valid(name, cases):
+    # every case of the study files under studies/ resolves and passes the run check
+    path = Path(__file__).resolve().parents[2] / "studies" / f"{name}.toml"
+    resolved = resolve_cases(load_study(path))
+    assert len(resolved) == cases and all(not c.invalid for c in resolved)
+    assert len({c.key for c in resolved}) == cases

@@ -10,7 +10,8 @@
 
 :func:`resolve_cases` applies each case's values to the base scenario (the study's
 ``[set]`` already in it) and runs :func:`vbi.validation.check_runnable` on it, for every case
-before the first simulation. A value the scenario rejects (unknown key, wrong type, out of
+before the first simulation; the study variables (``"${name}"`` in ``[set]``) are put in
+first. A value the scenario rejects (unknown key, wrong type, out of
 range) stops the study with a :class:`~vbi.config.ScenarioError` naming the case; a case that
 is valid but cannot run (:func:`check_runnable`: e.g. a time step too coarse for its modes) is
 kept with its error, to be recorded as failed without simulating.
@@ -25,7 +26,7 @@ from typing import Any
 import numpy as np
 from scipy.stats import qmc
 
-from studies.sweep_spec import Study
+from studies.sweep_spec import Study, substitute
 from vbi.config import ScenarioError
 from vbi.overrides import apply_overrides
 from vbi.provenance import scenario_hash
@@ -101,8 +102,11 @@ def resolve_cases(study: Study) -> list[Case]:
     for i, values in enumerate(case_values(study)):
         values = {k: _python(v) for k, v in values.items()}
         label = ", ".join(f"{k} = {v!r}" for k, v in values.items())
+        variables = {k: v for k, v in values.items() if "." not in k}
+        changes = {k: substitute(v, variables) for k, v in study.templated.items()}
+        changes.update({k: v for k, v in values.items() if k not in variables})
         try:
-            scenario = apply_overrides(study.scenario, values)
+            scenario = apply_overrides(study.scenario, changes)
         except ScenarioError as exc:
             raise ScenarioError(f"study {study.name!r}, case {i} ({label}): {exc}") from None
         invalid = ""

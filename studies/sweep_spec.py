@@ -17,6 +17,16 @@ A study file is TOML::
     summary = ["bridge_midspan_min_displacement_m"] # Result.summary keys (units in the names)
     series = ["bridge_span1_midspan_displacement_m"] # optional: time series kept per case
 
+A parameter without a dot is a *study variable*: not a scenario key itself, it is put into
+the ``[set]`` values that name it as ``"${name}"`` (anywhere inside lists and tables), so one
+number can drive a whole table, e.g. a curve radius into every segment of the alignment::
+
+    [set]
+    "track.segments" = [{type = "straight", length_m = 10.0},
+                        {type = "arc", length_m = 40.0, radius_m = "${radius_m}"}]
+    [parameters]
+    radius_m = [100.0, 170.0]
+
 For ``design = "random"`` or ``"lhs"`` each parameter is a range ``{low = 30.0, high = 120.0}``
 (``integer = true`` rounds the samples) and the file gives ``samples`` (number of cases) and
 ``seed``. ``grid`` takes every combination (the first parameter varies slowest), ``zip`` the
@@ -32,8 +42,9 @@ first simulation.
 from __future__ import annotations
 
 import math
+import re
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -87,7 +98,9 @@ class Study:
     scenario_path : Path
         The base scenario's file.
     fixed : dict
-        The ``[set]`` overrides.
+        The ``[set]`` overrides without a study variable (applied to :attr:`scenario`).
+    templated : dict
+        The ``[set]`` overrides that name a study variable (``"${name}"``), applied per case.
     design : str
         One of :data:`DESIGNS`.
     parameters : tuple of Parameter
@@ -114,6 +127,7 @@ class Study:
     seed: int | None = None
     description: str = ""
     source: Path | None = None
+    templated: dict[str, Any] = field(default_factory=dict)
 
     @property
     def keys(self) -> tuple[str, ...]:
@@ -136,6 +150,36 @@ def flatten(table: dict[str, Any], prefix: str = "", *, stop=lambda v: False) ->
         else:
             out[name] = v
     return out
+
+
+_VARIABLE = re.compile(r"\$\{([A-Za-z_][A-Za-z0-9_]*)\}")
+
+
+def variables_in(value: Any) -> set[str]:
+    """The study variables a ``[set]`` value names (``"${name}"`` in any string inside it)."""
+    if isinstance(value, str):
+        return set(_VARIABLE.findall(value))
+    if isinstance(value, dict):
+        return set().union(*(variables_in(v) for v in value.values())) if value else set()
+    if isinstance(value, list | tuple):
+        return set().union(*(variables_in(v) for v in value)) if value else set()
+    return set()
+
+
+def substitute(value: Any, variables: dict[str, Any]) -> Any:
+    """``value`` with each ``"${name}"`` replaced by ``variables[name]``: a string that is only
+    the reference takes the variable's value (a number stays a number), a longer string gets
+    its text."""
+    if isinstance(value, str):
+        m = _VARIABLE.fullmatch(value)
+        if m:
+            return variables[m.group(1)]
+        return _VARIABLE.sub(lambda g: str(variables[g.group(1)]), value)
+    if isinstance(value, dict):
+        return {k: substitute(v, variables) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [substitute(v, variables) for v in value]
+    return value
 
 
 def _is_range(v: dict[str, Any]) -> bool:
@@ -268,7 +312,9 @@ def study_from_dict(
     fixed_raw = data.get("set", {})
     if not isinstance(fixed_raw, dict):
         raise ScenarioError(f"{where}set = {fixed_raw!r}: must be a table of KEY = VALUE")
-    fixed = flatten(fixed_raw)
+    every = flatten(fixed_raw)
+    templated = {k: v for k, v in every.items() if variables_in(v)}
+    fixed = {k: v for k, v in every.items() if k not in templated}
     try:
         scenario = apply_overrides(base, fixed)
     except ScenarioError as exc:
@@ -281,9 +327,25 @@ def study_from_dict(
         )
     flat = flatten(params_raw, stop=_is_range)
     parameters = tuple(_parameter(where, k, v, design) for k, v in flat.items())
+    names = {p.key for p in parameters if "." not in p.key}
+    referenced = set().union(*(variables_in(v) for v in templated.values())) if templated else set()
+    if referenced - names:
+        missing = sorted(referenced - names)[0]
+        raise ScenarioError(
+            f"{where}[set] names the study variable ${{{missing}}}, which is not in "
+            f"[parameters]; give its values there ({missing} = [...])"
+        )
+    if names - referenced:
+        unused = sorted(names - referenced)[0]
+        raise ScenarioError(
+            f"{where}parameters.{unused}: neither a scenario key (TABLE.KEY, e.g. "
+            f'vehicle.speed_kmh) nor a study variable named in [set] as "${{{unused}}}"'
+        )
     for p in parameters:
-        if p.key in fixed:
+        if p.key in fixed or p.key in templated:
             raise ScenarioError(f"{where}{p.key!r} is both in [set] and in [parameters]: keep one")
+        if p.key in names:
+            continue
         probe = p.values[0] if p.values else (int(p.low) if p.integer else p.low)
         try:
             apply_overrides(scenario, {p.key: probe})
@@ -325,6 +387,7 @@ def study_from_dict(
         seed=seed,
         description=data.get("description", ""),
         source=Path(source) if source else None,
+        templated=templated,
     )
 
 

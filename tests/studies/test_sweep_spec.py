@@ -144,7 +144,13 @@ def test_an_output_the_scenario_lacks_is_named(tmp_path, write_study):
 
 @pytest.mark.parametrize(
     ("name", "cases"),
-    [("moving_force_speed", 4), ("modes_bogie3d", 6), ("steps_bogie3d", 4)],
+    [
+        ("moving_force_speed", 4),
+        ("modes_bogie3d", 6),
+        ("steps_bogie3d", 4),
+        ("seed001_radius_bogie", 5),
+        ("seed001_tyre_stiffness_bogie", 3),
+    ],
 )
 def test_the_shipped_study_files_are_valid(name, cases):
     # every case of the study files under studies/ resolves and passes the run check
@@ -152,3 +158,48 @@ def test_the_shipped_study_files_are_valid(name, cases):
     resolved = resolve_cases(load_study(path))
     assert len(resolved) == cases and all(not c.invalid for c in resolved)
     assert len({c.key for c in resolved}) == cases
+
+
+VARIABLE = """
+scenario = "moving_force"
+[set]
+"description" = "span ${span_m} m"
+"bridge.spans_m" = ["${span_m}"]
+[parameters]
+span_m = [20.0, 30.0]
+"vehicle.speed_kmh" = [36.0]
+[outputs]
+summary = ["bridge_midspan_min_displacement_m"]
+"""
+
+
+def test_a_study_variable_fills_the_set_values_that_name_it(tmp_path):
+    path = tmp_path / "v.toml"
+    path.write_text(VARIABLE)
+    cases = resolve_cases(load_study(path))
+    assert [c.values for c in cases] == [
+        {"span_m": 20.0, "vehicle.speed_kmh": 36.0},
+        {"span_m": 30.0, "vehicle.speed_kmh": 36.0},
+    ]
+    assert [c.scenario.bridge.spans_m for c in cases] == [(20.0,), (30.0,)]
+    assert cases[1].scenario.description == "span 30.0 m"
+    assert cases[0].key != cases[1].key
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        (
+            "span_m = [20.0, 30.0]",
+            "spam_m = [20.0, 30.0]",
+            r"names the study variable \$\{span_m\}",
+        ),
+        ('"description" = "span ${span_m} m"\n"bridge.spans_m" = ["${span_m}"]', "", "neither"),
+        ('"vehicle.speed_kmh" = [36.0]', '"bridge.spans_m" = [[25.0]]', "both in"),
+    ],
+)
+def test_bad_study_variables(tmp_path, old, new, message):
+    path = tmp_path / "v.toml"
+    path.write_text(VARIABLE.replace(old, new))
+    with pytest.raises(ScenarioError, match=message):
+        load_study(path)

@@ -48,16 +48,22 @@ def fryba_midspan(t: np.ndarray, v: float, n_terms: int) -> np.ndarray:
     return q @ np.sin(n * np.pi / 2)
 
 
-@pytest.fixture(scope="module")
-def sweep(tmp_path_factory):
+def _sweep(tmp_path):
     study = load_study(STUDY)  # the study file a user runs, as it is
     assert study.keys == ("vehicle.speed_kmh",) and list(study.parameters[0].values) == SPEEDS_KMH
     assert study.scenario.bridge.n_modes == N_MODES and COLUMN in study.series
-    out = tmp_path_factory.mktemp("speed_sweep") / "out"
+    out = tmp_path / "out"
     return out, run_study(study, out, quiet=True)
 
 
-def test_every_case_follows_fryba_series(sweep):
+def test_the_speed_sweep_against_fryba_and_the_static_limit(tmp_path):
+    # one test (one run of the study): every case against the series, then the trend
+    sweep = _sweep(tmp_path)
+    _every_case_follows_fryba_series(sweep)
+    _static_limit_and_the_dynamic_increment(sweep)
+
+
+def _every_case_follows_fryba_series(sweep) -> None:
     out, table = sweep
     assert (table.status == "done").all()
     errors, peaks = [], []
@@ -77,7 +83,7 @@ def test_every_case_follows_fryba_series(sweep):
     assert max(peaks) < 1e-4
 
 
-def test_static_limit_and_the_dynamic_increment(sweep):
+def _static_limit_and_the_dynamic_increment(sweep) -> None:
     _, table = sweep
     v = table["vehicle.speed_kmh"].to_numpy() / 3.6
     alpha = v / (2 * F1_HZ * L)

@@ -153,10 +153,15 @@ def _dask(
 
 
 def check_folder(out_dir: Path) -> None:
-    """A :class:`ScenarioError` unless ``out_dir/cases`` can be created and written (checked
-    before any case runs)."""
+    """A :class:`ScenarioError` unless ``out_dir`` is new, empty or a study folder and
+    ``out_dir/cases`` can be created and written (checked before any case runs)."""
     if out_dir.exists() and not out_dir.is_dir():
         raise ScenarioError(f"--out {str(out_dir)!r}: is a file; give a folder")
+    if out_dir.is_dir() and not (out_dir / "study.json").exists() and any(out_dir.iterdir()):
+        raise ScenarioError(
+            f"--out {str(out_dir)!r}: holds other files and is not a study folder (no "
+            "study.json): give a new or empty folder, or the folder of an earlier study run"
+        )
     try:
         cases_dir(out_dir).mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryFile(dir=cases_dir(out_dir)):

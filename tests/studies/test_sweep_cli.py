@@ -63,10 +63,12 @@ def test_failed_cases_exit_1_and_are_listed(tmp_path, write_study, capsys):
         (["study", "run", "missing.toml"], 2, "study file 'missing.toml': does not exist"),
         (["study", "status", "no_such_dir"], 1, "is not a study folder"),
         (["study", "run", "STUDY", "--workers", "0"], 2, "--workers 0: must be an integer >= 1"),
+        (["study", "run", "STUDY", "--out", "HERE"], 2, "holds other files and is not a study"),
     ],
 )
 def test_bad_input_is_one_line(tmp_path, write_study, capsys, argv, code, message):
-    argv = [str(write_study(tmp_path)) if a == "STUDY" else a for a in argv]
+    subs = {"STUDY": str(write_study(tmp_path)), "HERE": str(tmp_path)}  # tmp_path: a file in it
+    argv = [subs.get(a, a) for a in argv]
     assert main(argv) == code
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err and len(err.strip().splitlines()) == 1

@@ -11,11 +11,13 @@ from __future__ import annotations
 from vbi.config import ScenarioError
 from vbi.systems.vehicle_kind import VehicleKind
 from vehicles import bogie3d_kind, linear_kinds, suspended_monorail_kind
+from vehicles.straddle_seed000_vertical_kind import KIND as STRADDLE_SEED000_VERTICAL
 
 _BUILT_IN: tuple[VehicleKind, ...] = (
     *linear_kinds.KINDS,
     bogie3d_kind.KIND,
     suspended_monorail_kind.KIND,
+    STRADDLE_SEED000_VERTICAL,
 )
 
 _REGISTRY: dict[str, VehicleKind] = {k.name: k for k in _BUILT_IN}

@@ -283,6 +283,41 @@ def _cmd_loop(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_backcalc(args: argparse.Namespace) -> int:
+    # lazy: the subcommands import drake and the package on demand (fast --help, psd)
+    from vbi.backcalc_scenario import back_calculate_record
+    from vbi.overrides import apply_overrides, parse_overrides
+
+    path, scenario = _read_scenario(args.scenario)
+    scenario = apply_overrides(scenario, parse_overrides(args.set or []))
+    result = back_calculate_record(
+        args.record,
+        scenario,
+        bogie=args.bogie,
+        bogie_column=args.bogie_column,
+        floor_column=args.floor_column,
+        spacing_m=args.spacing,
+        trim_s=args.trim,
+    )
+    out = (
+        Path(args.out)
+        if args.out
+        else Path(args.record).with_name(f"{Path(args.record).stem}_profile.csv")
+    )
+    result.profile.to_csv(out)
+    prof = result.profile
+    print(f"vbi backcalc: {args.record} with {scenario.name} ({path}), bogie {args.bogie}")
+    print(
+        f"  profile {prof.s0_m:.6g} .. {prof.end_m:.6g} m, {prof.n_points} samples every "
+        f"{prof.ds_m:.4g} m, rms {float(prof.elevation_m.std()):.4g} m"
+    )
+    if result.notches_hz.size:
+        notes = ", ".join(f"{f:.3g}" for f in result.notches_hz)
+        print(f"  not observable from the bogie's bounce (axle spacing): {notes} Hz")
+    print(f'  wrote {out} (irregularity.kind = "measured", irregularity.file = ...)')
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``vbi`` (all subcommands)."""
     parser = argparse.ArgumentParser(
@@ -368,6 +403,36 @@ def build_parser() -> argparse.ArgumentParser:
     loop.add_argument("--overwrite", action="store_true", help="replace an existing --out folder")
     loop.add_argument("--quiet", action="store_true", help="no progress lines")
     loop.set_defaults(func=_cmd_loop)
+    bc = sub.add_parser(
+        "backcalc",
+        help="back-calculate the running-surface profile from bogie and car-body accelerations",
+        description="Seed 000's back-calculation (eqs 27-32): from a record of a bogie's "
+        "vertical acceleration and the car-body floor's above it, with the bogie of the "
+        "scenario's linear vehicle (e.g. straddle_seed000_vertical) at its speed, recover the "
+        "excitation under the bogie's front axle (0.5-10 Hz) and write it as a measured-profile "
+        "CSV (distance_m, elevation_m; irregularity.kind = 'measured'). RECORD.csv: a header "
+        "line, the column time_s [s] (uniform sampling above 20 Hz, t = 0 when the vehicle is at "
+        "vehicle.start_m), the column vehicle_bogie<k>_z_acceleration_mps2 and the column "
+        "vehicle_sensor_floor_above_bogie<k>_acceleration_mps2 [m/s^2] (other names: "
+        "--bogie-column, --floor-column); a `vbi run` timeseries.csv is one.",
+    )
+    bc.add_argument("record", metavar="RECORD.csv", help="the acceleration record")
+    bc.add_argument("--scenario", required=True, help="scenario file or bundled example name")
+    bc.add_argument("--out", help="profile CSV to write (default RECORD_profile.csv beside it)")
+    bc.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        help="override a scenario key as in `vbi run` (the record's run: speed, start...)",
+    )
+    bc.add_argument("--bogie", type=int, default=1, help="which bogie (1 front, 2 rear)")
+    bc.add_argument("--bogie-column", help="the bogie acceleration's column [m/s^2]")
+    bc.add_argument("--floor-column", help="the floor acceleration's column [m/s^2]")
+    bc.add_argument("--spacing", type=float, help="distance step of the profile [m]")
+    bc.add_argument(
+        "--trim", type=float, default=2.0, help="seconds dropped at each end (default 2)"
+    )
+    bc.set_defaults(func=_cmd_backcalc)
     psd = sub.add_parser("psd", help="list the track-irregularity PSD catalogue")
     psd.set_defaults(func=_cmd_psd)
     bridge = sub.add_parser(

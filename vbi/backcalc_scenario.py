@@ -93,7 +93,7 @@ def back_calculate_record(
     floor_column: str | None = None,
     spacing_m: float | None = None,
     band_hz: tuple[float, float] = BAND_HZ,
-    trim_s: float = 2.0,
+    trim_s: float = 3.0,
 ) -> BackcalcResult:
     """Back-calculate the excitation under bogie ``bogie`` from the record at ``record_path``.
 

@@ -430,7 +430,7 @@ def build_parser() -> argparse.ArgumentParser:
     bc.add_argument("--floor-column", help="the floor acceleration's column [m/s^2]")
     bc.add_argument("--spacing", type=float, help="distance step of the profile [m]")
     bc.add_argument(
-        "--trim", type=float, default=2.0, help="seconds dropped at each end (default 2)"
+        "--trim", type=float, default=3.0, help="seconds dropped at each end (default 3)"
     )
     bc.set_defaults(func=_cmd_backcalc)
     psd = sub.add_parser("psd", help="list the track-irregularity PSD catalogue")

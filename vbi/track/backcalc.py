@@ -29,6 +29,10 @@ moves the bogie in pitch only and the bounce equation cannot see it (at 40 km/h 
 ``s_D = 0.75`` m: 3.7 Hz, inside the band). ``1 / c`` is replaced by its Tikhonov form
 ``conj(c) / (|c|^2 + eps^2)``: the recovered profile lacks those components in bands of
 about ``eps / (2 tau)`` Hz around ``f_k`` instead of amplifying noise there without bound.
+``eps = 0.03`` (measured on simulated round trips, ``tests/vbi/test_backcalc.py``): the
+one-third octave holding 3.7 Hz at 40 km/h comes out 0.4-0.9 dB low, every other band within
+0.15 dB; ``eps = 0.02`` lets the record's start and end ring at ``f_k`` (+2 dB in that band
+with 2 s trimmed), ``eps = 0.05`` cuts 1.5-2.2 dB, ``eps = 0.1`` 3-3.6 dB.
 
 The record is zero-padded before the transforms (the convolution is linear, not circular);
 its first and last ``trim_s`` seconds, where the band-pass and the comb start and stop, are
@@ -164,7 +168,7 @@ def _check_band(band_hz: tuple[float, float], rate_hz: float) -> tuple[float, fl
     return lo, hi
 
 
-def min_duration_s(band_hz: tuple[float, float] = BAND_HZ, trim_s: float = 2.0) -> float:
+def min_duration_s(band_hz: tuple[float, float] = BAND_HZ, trim_s: float = 3.0) -> float:
     """Shortest record :func:`back_calculate` takes [s]: ``2 trim_s`` plus two periods of the
     band's lower edge (what is left is at least that long)."""
     return 2.0 * float(trim_s) + 2.0 / float(band_hz[0])
@@ -254,8 +258,8 @@ def back_calculate(
     front_axle_start_m: float = 0.0,
     band_hz: tuple[float, float] = BAND_HZ,
     rate_hz: float = 100.0,
-    regularization: float = 0.02,
-    trim_s: float = 2.0,
+    regularization: float = 0.03,
+    trim_s: float = 3.0,
     spacing_m: float | None = None,
     name: str = "backcalc",
 ) -> BackcalcResult:

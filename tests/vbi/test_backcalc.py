@@ -1,0 +1,358 @@
+"""Seed 000's back-calculation (eqs 27-32): round trips through the simulated car, two cars,
+wrong parameters, the CLI and bad records.
+
+Each round trip simulates ``straddle_seed000_vertical`` (the 6-DOF car; the bogie bounce obeys
+eq 28 exactly, its pitch is in the model but not in the back-calculation) at 40 km/h over a
+known US-level profile (a measured-profile CSV) on a very stiff 25 m span, back-calculates the
+front bogie's excitation from its logged bogie and floor accelerations, and compares it with
+the known profile under the front axle after the same 0.5-10 Hz band-pass and resampling:
+band levels (one-third octaves from 0.5 to 10 Hz, Welch) and the correlation of the time
+histories. The issue's ceilings: 2 dB, correlation 0.9.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy.signal import lsim
+
+from vbi.backcalc_scenario import bogie_from_scenario
+from vbi.cli import main
+from vbi.config import from_table
+from vbi.file_checks import check_profile_csv
+from vbi.frequency.linear_system import rigid_track_model, state_space
+from vbi.kinds import get_kind
+from vbi.scenario import load_scenario
+from vbi.signals import band_rms
+from vbi.simulate import simulate
+from vbi.track.backcalc import (
+    BackcalcResult,
+    BogieBounce,
+    back_calculate,
+    band_pass,
+    resample_eq32,
+)
+from vbi.track.irregularity import generate_profile
+from vbi.track.profile import Profile, load_profile_csv
+
+EXAMPLE = (
+    Path(__file__).resolve().parents[2] / "vbi" / "examples" / "straddle_seed000_us5_40kmh.toml"
+)
+SPEED_KMH = 40.0
+DURATION_S = 24.0
+START_M = -300.0
+BOGIE_COL = "vehicle_bogie1_z_acceleration_mps2"
+FLOOR_COL = "vehicle_sensor_floor_above_bogie1_acceleration_mps2"
+#: one-third octave edges (IEC 61260: 10^((k - 0.5) / 10) Hz) from 0.5 to 10 Hz; 0.71-1.12 Hz
+#: and 7.08-10 Hz span two one-third octaves each, so that every band holds two or more bins of
+#: the 8 s Welch estimate
+_EDGES = [0.5, *(10.0 ** ((k - 0.5) / 10.0) for k in (-1, 1, 2, 3, 4, 5, 6, 7, 8, 9)), 10.0]
+BANDS = list(zip(_EDGES[:-1], _EDGES[1:], strict=True))
+
+
+def _profile_csv(folder: Path, psd: str, seed: int) -> tuple[Path, Profile]:
+    profile = generate_profile(
+        psd,
+        length_m=450.0,
+        spacing_m=0.05,
+        wavelength_min_m=0.5,
+        wavelength_max_m=50.0,
+        seed=seed,
+        start_m=-400.0,
+    )
+    path = profile.to_csv(folder / f"{psd}_{seed}.csv")
+    return path, load_profile_csv(path)
+
+
+def _scenario(profile_csv: Path, start_m: float = START_M, **params):
+    # a very stiff span (E x 100: first mode 41 Hz, static deflection 0.02 mm) so the running
+    # surface is the irregularity; RK3 at 2 ms (the bogie's 5.9 Hz bounce: w h = 0.07)
+    return load_scenario(EXAMPLE).replace(
+        **{
+            "irregularity.kind": "measured",
+            "irregularity.file": str(profile_csv),
+            "bridge.spans_m": [25.0],
+            "bridge.n_modes": 1,
+            "bridge.youngs_modulus_Pa": 3.5e12,
+            "simulation.time_step_s": 2e-3,
+            "simulation.duration_s": DURATION_S,
+            "vehicle.start_m": start_m,
+            "vehicle.speed_kmh": SPEED_KMH,
+            "vehicle.parameters": params,
+        }
+    )
+
+
+def _run(scenario) -> pd.DataFrame:
+    return simulate(scenario=scenario).data
+
+
+def _run_rigid(scenario, profile: Profile) -> pd.DataFrame:
+    """The same car on a rigid track by scipy's ``lsim`` of its state space
+    (:func:`vbi.frequency.linear_system.state_space`): an independent, fast route. Inputs on a
+    1 kHz grid (the 0.05 m profile is 4.5 ms per sample at 40 km/h), logged at 200 Hz."""
+    kind = get_kind(scenario.vehicle.kind)
+    model = kind.prepare(
+        from_table(kind.parameters, scenario.vehicle.parameters, "p"), scenario.vehicle
+    )
+    rows = [model.dof_names.index("bogie1_z"), None]
+    d = np.vstack([np.eye(model.n_dofs)[rows[0]], model.sensors["floor_above_bogie1"]])
+    a, b, c, dd = state_space(rigid_track_model(model), outputs=d, quantity="acceleration")
+    v = scenario.vehicle.speed_mps
+    # from rest 5 s early (the record starts in steady motion, as a measured one would)
+    t = np.arange(-5000, int(round(DURATION_S * 1000)) + 1) * 1e-3
+    s = scenario.vehicle.start_m - model.contact_offsets_m[None, :] + v * t[:, None]
+    z, slope = profile.evaluate(s)
+    _, y, _ = lsim((a, b, c, dd), np.hstack([z, v * slope]), t - t[0])
+    keep = slice(5000, None, 5)  # t >= 0 at 200 Hz
+    return pd.DataFrame(
+        {BOGIE_COL: y[keep, 0], FLOOR_COL: y[keep, 1]}, index=pd.Index(t[keep], name="time_s")
+    )
+
+
+def _backcalc(data: pd.DataFrame, scenario, bogie: BogieBounce | None = None) -> BackcalcResult:
+    params, front = bogie_from_scenario(scenario)
+    return back_calculate(
+        time_s=data.index.to_numpy(),
+        bogie_acceleration_mps2=data[BOGIE_COL].to_numpy(),
+        floor_acceleration_mps2=data[FLOOR_COL].to_numpy(),
+        bogie=bogie or params,
+        speed_mps=scenario.vehicle.speed_mps,
+        front_axle_start_m=front,
+    )
+
+
+def _reference(profile: Profile, data: pd.DataFrame, res: BackcalcResult, start_m: float):
+    """The known profile under the front axle, band-passed and resampled like the record."""
+    t = data.index.to_numpy()
+    fs = (t.size - 1) / (t[-1] - t[0])
+    ze = profile.elevation(start_m + SPEED_KMH / 3.6 * t)
+    ref = resample_eq32(band_pass(ze, fs), fs, res.rate_hz)
+    times = t[0] + np.arange(ref.size) / res.rate_hz
+    keep = (times >= res.time_s[0] - 1e-9) & (times <= res.time_s[-1] + 1e-9)
+    return ref[keep]
+
+
+def _compare(a: np.ndarray, b: np.ndarray, rate_hz: float) -> tuple[float, np.ndarray]:
+    """Correlation of ``a`` with ``b`` and their band levels' ratio [dB] (Welch, 8 s)."""
+    db = 20 * np.log10(band_rms(a, rate_hz, BANDS, 8.0) / band_rms(b, rate_hz, BANDS, 8.0))
+    return float(np.corrcoef(a, b)[0, 1]), db
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """One record per US level (distinct seeds: three different profiles), simulated lazily:
+    ``runs(psd, "rigid")`` by ``lsim`` (fast), ``runs(psd, "drake")`` by ``vbi.simulate``."""
+    folder = tmp_path_factory.mktemp("backcalc")
+    cache = {}
+
+    def get(psd: str, source: str = "rigid"):
+        if (psd, source) not in cache:
+            path, profile = _profile_csv(folder, psd, int(psd[-1]))
+            scenario = _scenario(path)
+            data = _run(scenario) if source == "drake" else _run_rigid(scenario, profile)
+            cache[psd, source] = (scenario, profile, data, path)
+        return cache[psd, source]
+
+    return get
+
+
+SOURCES = ["rigid", pytest.param("drake", marks=pytest.mark.slow)]
+
+
+def _notch_band(res: BackcalcResult) -> int:
+    """Index of the band holding the comb's zero (2 s_D wavelength): 3.7 Hz at 40 km/h."""
+    (f,) = res.notches_hz
+    return next(i for i, (a, b) in enumerate(BANDS) if a <= f < b)
+
+
+@pytest.mark.parametrize("source", SOURCES)
+@pytest.mark.parametrize("psd", ["us_level_4", "us_level_5", "us_level_6"])
+def test_round_trip_recovers_the_known_profile(runs, psd, source, capsys):
+    # Measured (24 s records, 3 s trimmed at each end, eps = 0.03; rigid / Drake): correlation
+    # 0.9985-0.9995 / 0.9980-0.9990; band levels within 0.16 / 0.15 dB except the one-third
+    # octave of the comb's zero at V / (4 s_D) = 3.7 Hz (a profile of wavelength twice the
+    # wheelbase pitches the bogie and does not bounce it: eq 28 cannot see it), 0.7-1.6 /
+    # 0.4-0.9 dB low. Allowed: 3x (0.45 dB, 1 - corr 0.005) and the issue's 2 dB in the notch
+    # band.
+    scenario, profile, data, _ = runs(psd, source)
+    res = _backcalc(data, scenario)
+    ref = _reference(profile, data, res, START_M)
+    corr, db = _compare(res.elevation_m, ref, res.rate_hz)
+    with capsys.disabled():
+        print(f"\n{psd} ({source}): corr {corr:.5f}, dB {np.round(db, 2)}")
+    notch = _notch_band(res)
+    assert abs(db[notch]) < 2.0
+    assert np.max(np.abs(np.delete(db, notch))) < 0.45
+    assert corr > 0.995
+
+
+@pytest.mark.slow  # two Drake runs, about 25 s
+def test_two_cars_of_a_train_give_the_same_profile(runs, capsys):
+    # Seed 000 sec. 5: the head car (motor) and car No. 2 (trailer) over the same track, each
+    # back-calculated with its own m_b and m_c, agree. Here car 2 is heavier (bogie 4.6 t, body
+    # 28 t) and starts 16 m behind; their profiles on the common distances. Measured: corr
+    # 0.9990, bands within 0.15 dB (notch band 0.6 dB); allowed 3x.
+    scenario, _, data, path = runs("us_level_5", "drake")
+    second = _scenario(path, START_M - 16.0, bogie_mass_kg=4600.0, body_mass_kg=28000.0)
+    a = _backcalc(data, scenario)
+    b = _backcalc(_run(second), second)
+    s = a.profile.distance_m
+    common = (s >= b.profile.s0_m) & (s <= b.profile.end_m)
+    za, zb = a.profile.elevation_m[common], b.profile.elevation(s[common])
+    corr, db = _compare(za, zb, a.rate_hz)
+    with capsys.disabled():
+        print(f"\ntwo cars: {common.sum()} samples, corr {corr:.5f}, band dB {np.round(db, 2)}")
+    notch = _notch_band(a)
+    assert abs(db[notch]) < 2.0
+    assert np.max(np.abs(np.delete(db, notch))) < 0.45
+    assert corr > 0.997
+
+
+@pytest.mark.parametrize(
+    "change", [{"tyre_stiffness_N_per_m": 1.5}, {"mass_kg": 1.3}], ids=["tyre_x1.5", "bogie_x1.3"]
+)
+@pytest.mark.parametrize("source", SOURCES)
+def test_wrong_bogie_parameters_match_measurably_worse(runs, change, source, capsys):
+    # The same record back-calculated with a wrong bogie: measured (right -> wrong) worst band
+    # 0.12 -> ... dB and 1 - corr 0.0013 -> ...; asserted: the worst band at least 3x as far
+    # off and the correlation lower.
+    scenario, profile, data, _ = runs("us_level_5", source)
+    right = _backcalc(data, scenario)
+    params, _ = bogie_from_scenario(scenario)
+    wrong_params = dataclasses.replace(
+        params, **{k: f * getattr(params, k) for k, f in change.items()}
+    )
+    wrong = _backcalc(data, scenario, wrong_params)
+    ref = _reference(profile, data, right, START_M)
+    c_right, db_right = _compare(right.elevation_m, ref, right.rate_hz)
+    c_wrong, db_wrong = _compare(wrong.elevation_m, ref, wrong.rate_hz)
+    notch = _notch_band(right)
+    worst_right = np.max(np.abs(np.delete(db_right, notch)))
+    worst_wrong = np.max(np.abs(np.delete(db_wrong, notch)))
+    with capsys.disabled():
+        print(
+            f"\n{list(change)}: worst band {worst_right:.3f} -> {worst_wrong:.3f} dB, corr "
+            f"{c_right:.5f} -> {c_wrong:.5f}, bands {np.round(db_wrong, 2)}"
+        )
+    assert worst_wrong > 3 * worst_right
+    assert c_wrong < c_right
+
+
+def test_cli_writes_a_profile_a_scenario_loads(runs, tmp_path, capsys):
+    # `vbi backcalc` on the run's logged table (a record as `vbi run` writes it) gives the
+    # function's profile, and the CSV is a measured profile a scenario accepts.
+    scenario, _, data, path = runs("us_level_5", "rigid")
+    record = tmp_path / "record.csv"
+    data.to_csv(record, index_label="time_s")
+    out = tmp_path / "profile.csv"
+    sets = [
+        f"irregularity.file={path}",
+        "bridge.spans_m=[25.0]",
+        "bridge.n_modes=1",
+        "bridge.youngs_modulus_Pa=3.5e12",
+        f"simulation.duration_s={DURATION_S}",
+        f"vehicle.start_m={START_M}",
+    ]
+    args = ["backcalc", str(record), "--scenario", str(EXAMPLE), "--out", str(out)]
+    assert (
+        main(args + sum((["--set", s] for s in sets), []) + ["--set", "irregularity.kind=measured"])
+        == 0
+    )
+    assert "wrote" in capsys.readouterr().out
+    written = load_profile_csv(out)
+    expected = _backcalc(data, scenario).profile
+    np.testing.assert_allclose(written.elevation_m, expected.elevation_m, rtol=0, atol=1e-12)
+    assert written.s0_m == pytest.approx(expected.s0_m)
+    checked = check_profile_csv("irregularity.file", out.name, out.parent)
+    assert checked.n_samples == expected.n_points
+
+
+def _write(path: Path, rows: list[str]) -> Path:
+    path.write_text("\n".join(rows) + "\n")
+    return path
+
+
+def _good_rows(n: int = 1200, rate: float = 100.0) -> list[str]:
+    t = np.arange(n) / rate
+    a = 0.1 * np.sin(2 * math.pi * 1.3 * t)
+    return [f"time_s,{BOGIE_COL},{FLOOR_COL}"] + [
+        f"{x:.6f},{y:.9g},{y:.9g}" for x, y in zip(t, a, strict=True)
+    ]
+
+
+def _bad_records(tmp_path: Path) -> dict[str, tuple[Path, str]]:
+    rows = _good_rows()
+    nan = rows.copy()
+    nan[40] = nan[40].rsplit(",", 1)[0] + ",nan"
+    back = rows.copy()
+    back[30], back[31] = back[31], back[30]
+    irregular = rows.copy()
+    irregular[50] = "0.4905," + irregular[50].split(",", 1)[1]
+    missing = [r.rsplit(",", 1)[0] for r in rows]
+    return {
+        "nan": (
+            _write(tmp_path / "nan.csv", nan),
+            f"line 41, column {FLOOR_COL!r}: 'nan' is not a finite number",
+        ),
+        "non_monotonic": (_write(tmp_path / "back.csv", back), "line 32, column 'time_s'"),
+        "too_short": (
+            _write(tmp_path / "short.csv", _good_rows(600)),
+            "lasts 5.99 s (600 samples); at least 10 s",
+        ),
+        "irregular": (_write(tmp_path / "irr.csv", irregular), "must be uniformly sampled"),
+        "slow": (
+            _write(tmp_path / "slow.csv", _good_rows(300, 15.0)),
+            "sampled at 15 Hz; the back-calculation needs more than 20 Hz",
+        ),
+        "missing_column": (
+            _write(tmp_path / "miss.csv", missing),
+            f"line 1: no column {FLOOR_COL!r}",
+        ),
+        "empty": (_write(tmp_path / "empty.csv", [""]), "the file is empty"),
+        "absent": (tmp_path / "nope.csv", "does not exist"),
+    }
+
+
+@pytest.mark.parametrize(
+    "case",
+    ["nan", "non_monotonic", "too_short", "irregular", "slow", "missing_column", "empty", "absent"],
+)
+def test_bad_records_fail_with_a_located_error(tmp_path, capsys, case):
+    path, expected = _bad_records(tmp_path)[case]
+    code = main(["backcalc", str(path), "--scenario", "straddle_seed000_us5_40kmh"])
+    err = capsys.readouterr().err
+    assert code == 1
+    assert str(path) in err and expected in err, err
+    assert "Traceback" not in err
+
+
+def test_a_vehicle_without_bogies_is_refused(tmp_path, capsys):
+    path = _write(tmp_path / "rec.csv", _good_rows())
+    code = main(["backcalc", str(path), "--scenario", "sprung_mass"])
+    assert code == 2
+    assert "has no DOF 'bogie1_z'" in capsys.readouterr().err
+
+
+def test_eq32_resampling_and_the_comb_zeros():
+    # eq 32 picks z_1(round((k - 1) f_1 / f_2) + 1): 2000 Hz -> 100 Hz keeps every 20th sample
+    x = np.arange(2001.0)
+    np.testing.assert_array_equal(resample_eq32(x, 2000.0, 100.0), x[::20])
+    # 3 Hz from 7 Hz: indices round(k 7 / 3)
+    np.testing.assert_array_equal(resample_eq32(np.arange(10.0), 7.0, 3.0), [0, 2, 5, 7])
+    # zeros of 1 + exp(-i w tau), tau = 2 s_D / V: (2k + 1) V / (4 s_D)
+    bogie = BogieBounce(4000.0, 1.2e6, 1.24e4, 3.5e5, 1.85e4, 0.75)
+    t = np.arange(0.0, 20.0, 0.01)
+    res = back_calculate(
+        time_s=t,
+        bogie_acceleration_mps2=np.sin(t),
+        floor_acceleration_mps2=np.sin(t),
+        bogie=bogie,
+        speed_mps=25.0,
+    )
+    np.testing.assert_allclose(res.notches_hz, [25.0 / 3.0])

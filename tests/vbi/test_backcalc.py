@@ -92,7 +92,7 @@ def _run(scenario) -> pd.DataFrame:
     return simulate(scenario=scenario).data
 
 
-def _run_rigid(scenario, profile: Profile) -> pd.DataFrame:
+def _run_rigid(scenario, profile: Profile, bogie: int = 1) -> pd.DataFrame:
     """The same car on a rigid track by scipy's ``lsim`` of its state space
     (:func:`vbi.frequency.linear_system.state_space`): an independent, fast route. Inputs on a
     1 kHz grid (the 0.05 m profile is 4.5 ms per sample at 40 km/h), logged at 200 Hz."""
@@ -100,8 +100,8 @@ def _run_rigid(scenario, profile: Profile) -> pd.DataFrame:
     model = kind.prepare(
         from_table(kind.parameters, scenario.vehicle.parameters, "p"), scenario.vehicle
     )
-    rows = [model.dof_names.index("bogie1_z"), None]
-    d = np.vstack([np.eye(model.n_dofs)[rows[0]], model.sensors["floor_above_bogie1"]])
+    i = model.dof_names.index(f"bogie{bogie}_z")
+    d = np.vstack([np.eye(model.n_dofs)[i], model.sensors[f"floor_above_bogie{bogie}"]])
     a, b, c, dd = state_space(rigid_track_model(model), outputs=d, quantity="acceleration")
     v = scenario.vehicle.speed_mps
     # from rest 5 s early (the record starts in steady motion, as a measured one would)
@@ -192,25 +192,64 @@ def test_round_trip_recovers_the_known_profile(runs, psd, source, capsys):
     assert corr > 0.995
 
 
-@pytest.mark.slow  # two Drake runs, about 25 s
-def test_two_cars_of_a_train_give_the_same_profile(runs, capsys):
-    # Seed 000 sec. 5: the head car (motor) and car No. 2 (trailer) over the same track, each
-    # back-calculated with its own m_b and m_c, agree. Here car 2 is heavier (bogie 4.6 t, body
-    # 28 t) and starts 16 m behind; their profiles on the common distances. Measured: corr
-    # 0.9990, bands within 0.15 dB (notch band 0.6 dB); allowed 3x.
-    scenario, _, data, path = runs("us_level_5", "drake")
-    second = _scenario(path, START_M - 16.0, bogie_mass_kg=4600.0, body_mass_kg=28000.0)
-    a = _backcalc(data, scenario)
-    b = _backcalc(_run(second), second)
+def _common(a: BackcalcResult, b: BackcalcResult) -> tuple[np.ndarray, np.ndarray]:
+    """The two profiles on ``a``'s distances that ``b`` covers."""
     s = a.profile.distance_m
     common = (s >= b.profile.s0_m) & (s <= b.profile.end_m)
-    za, zb = a.profile.elevation_m[common], b.profile.elevation(s[common])
+    return a.profile.elevation_m[common], b.profile.elevation(s[common])
+
+
+@pytest.mark.parametrize("source", SOURCES)
+def test_two_cars_of_a_train_give_the_same_profile(runs, source, capsys):
+    # Seed 000 sec. 5: the head car (motor) and car No. 2 (trailer) over the same track, each
+    # back-calculated with its own m_b and m_c, agree. Here car 2 is heavier (bogie 4.6 t, body
+    # 28 t) and starts 16 m behind; their profiles on the common distances (18.4 s of the
+    # first's 18). Measured (rigid / Drake): corr 0.9990 / 0.9983, bands within 0.01 / 0.03 dB
+    # but the notch band, 0.9 / 0.24 dB; allowed 3x (1 - corr 0.005, 0.1 dB) and 2 dB there.
+    scenario, profile, data, path = runs("us_level_5", source)
+    second = _scenario(path, START_M - 16.0, bogie_mass_kg=4600.0, body_mass_kg=28000.0)
+    data2 = _run(second) if source == "drake" else _run_rigid(second, profile)
+    a, b = _backcalc(data, scenario), _backcalc(data2, second)
+    za, zb = _common(a, b)
     corr, db = _compare(za, zb, a.rate_hz)
     with capsys.disabled():
-        print(f"\ntwo cars: {common.sum()} samples, corr {corr:.5f}, band dB {np.round(db, 2)}")
+        print(f"\ntwo cars ({source}): {za.size} samples, corr {corr:.5f}, dB {np.round(db, 2)}")
     notch = _notch_band(a)
     assert abs(db[notch]) < 2.0
-    assert np.max(np.abs(np.delete(db, notch))) < 0.45
+    assert np.max(np.abs(np.delete(db, notch))) < 0.1
+    assert corr > 0.995
+
+
+def test_both_bogies_of_a_car_give_the_same_profile(runs, capsys):
+    # The rear bogie runs over the front one's track 2 s_b later: back-calculated from its own
+    # bogie and floor sensors (bogie 2's front axle at vehicle.start_m - 2 s_b) it must give the
+    # same profile. s_b = 4 m here, so that 2 s_b is 72 samples of V / 100 Hz (a fractional
+    # offset would need interpolation, a low-pass: -0.4 dB at 10 Hz for 0.4 sample). Measured:
+    # corr 0.9992, bands within 0.01 dB (notch band 0.66 dB); allowed 0.05 dB, 1 - corr 0.003
+    # and 2 dB.
+    _, profile, _, path = runs("us_level_5", "rigid")
+    scenario = _scenario(path, half_bogie_distance_m=4.0)
+    data = _run_rigid(scenario, profile)
+    kind = get_kind(scenario.vehicle.kind)
+    model = kind.prepare(from_table(kind.parameters, {"half_bogie_distance_m": 4.0}, "p"), None)
+    rear = _run_rigid(scenario, profile, bogie=2)
+    params, front = bogie_from_scenario(scenario, bogie=2)
+    assert front == pytest.approx(START_M - model.contact_offsets_m[2])
+    b = back_calculate(
+        time_s=rear.index.to_numpy(),
+        bogie_acceleration_mps2=rear[BOGIE_COL].to_numpy(),
+        floor_acceleration_mps2=rear[FLOOR_COL].to_numpy(),
+        bogie=params,
+        speed_mps=scenario.vehicle.speed_mps,
+        front_axle_start_m=front,
+    )
+    za, zb = _common(b, _backcalc(data, scenario))
+    corr, db = _compare(za, zb, b.rate_hz)
+    with capsys.disabled():
+        print(f"\ntwo bogies: {za.size} samples, corr {corr:.5f}, dB {np.round(db, 2)}")
+    notch = _notch_band(b)
+    assert abs(db[notch]) < 2.0
+    assert np.max(np.abs(np.delete(db, notch))) < 0.05
     assert corr > 0.997
 
 
@@ -219,9 +258,12 @@ def test_two_cars_of_a_train_give_the_same_profile(runs, capsys):
 )
 @pytest.mark.parametrize("source", SOURCES)
 def test_wrong_bogie_parameters_match_measurably_worse(runs, change, source, capsys):
-    # The same record back-calculated with a wrong bogie: measured (right -> wrong) worst band
-    # 0.12 -> ... dB and 1 - corr 0.0013 -> ...; asserted: the worst band at least 3x as far
-    # off and the correlation lower.
+    # The same record back-calculated with a wrong bogie. Measured, worst band but the notch's
+    # (right -> wrong), rigid / Drake: tyre stiffness x 1.5: 0.14 -> 5.0 dB / 0.15 -> 5.0 dB
+    # (corr 0.9995 -> 0.9968 / 0.9990 -> 0.9962); bogie mass x 1.3: 0.14 -> 2.7 dB / 0.15 ->
+    # 2.7 dB (corr 0.9995 -> 0.9987 / 0.9990 -> 0.9984): the high bands, where the tyre and
+    # inertia terms of eq 28 dominate. Asserted: beyond the issue's 2 dB and 6x (a third of
+    # the measured 18-35x) the right one's, and a lower correlation.
     scenario, profile, data, _ = runs("us_level_5", source)
     right = _backcalc(data, scenario)
     params, _ = bogie_from_scenario(scenario)
@@ -240,7 +282,7 @@ def test_wrong_bogie_parameters_match_measurably_worse(runs, change, source, cap
             f"\n{list(change)}: worst band {worst_right:.3f} -> {worst_wrong:.3f} dB, corr "
             f"{c_right:.5f} -> {c_wrong:.5f}, bands {np.round(db_wrong, 2)}"
         )
-    assert worst_wrong > 3 * worst_right
+    assert worst_wrong > max(2.0, 6 * worst_right)
     assert c_wrong < c_right
 
 

@@ -315,6 +315,57 @@ def test_cli_writes_a_profile_a_scenario_loads(runs, tmp_path, capsys):
     assert checked.n_samples == expected.n_points
 
 
+@pytest.mark.slow  # a 24 s Drake run on 12 spans with 36 modes, about 20 s
+def test_on_a_flexible_bridge_it_recovers_the_running_surface(tmp_path, capsys):
+    # On the example's 25 m spans (first mode 4.1 Hz, in the band) the tyres run on the
+    # irregularity plus the deck's deflection under them: the back-calculation recovers that
+    # running surface (d + T u: the logged tyre deflection plus the axle's motion, VerticalVbi's
+    # d = phi q + r - T u). Measured: running surface corr 0.9991, bands within 0.08 dB (notch
+    # -1.2 dB); the irregularity alone corr 0.9981, bands up to 0.2 dB (the deck's in-band rms
+    # 0.16 mm against 3.4 mm). Asserted: 3x, 2 dB at the notch, and the surface matched better.
+    profile = generate_profile(
+        "us_level_5", length_m=450.0, spacing_m=0.05, wavelength_min_m=0.5,
+        wavelength_max_m=50.0, seed=5, start_m=-100.0,
+    )  # fmt: skip
+    path = profile.to_csv(tmp_path / "profile.csv")
+    scenario = load_scenario(EXAMPLE).replace(
+        **{
+            "irregularity.kind": "measured",
+            "irregularity.file": str(path),
+            "bridge.spans_m": [25.0] * 12,
+            "bridge.n_modes": 36,
+            "simulation.duration_s": DURATION_S,
+            "vehicle.start_m": -30.0,
+        }
+    )
+    data = _run(scenario)
+    res = _backcalc(data, scenario)
+    t = data.index.to_numpy()
+    fs = (t.size - 1) / (t[-1] - t[0])
+    sd = scenario.vehicle.parameters.get("half_wheelbase_m", 0.75)
+    surface = (
+        data["contact_bogie1_axle1_deflection_m"]
+        + data["vehicle_bogie1_z_m"]
+        + sd * data["vehicle_bogie1_pitch_rad"]
+    ).to_numpy()
+    irregularity = data["contact_bogie1_axle1_irregularity_m"].to_numpy()
+    times = t[0] + np.arange(int(round((t[-1] - t[0]) * res.rate_hz)) + 1) / res.rate_hz
+    keep = (times >= res.time_s[0] - 1e-9) & (times <= res.time_s[-1] + 1e-9)
+    out = {}
+    for name, x in (("surface", surface), ("irregularity", irregularity)):
+        ref = resample_eq32(band_pass(x, fs), fs, res.rate_hz)[keep]
+        out[name] = _compare(res.elevation_m, ref, res.rate_hz)
+    with capsys.disabled():
+        for name, (corr, db) in out.items():
+            print(f"\nflexible bridge, {name}: corr {corr:.5f}, dB {np.round(db, 2)}")
+    notch = _notch_band(res)
+    corr, db = out["surface"]
+    assert abs(db[notch]) < 2.0
+    assert np.max(np.abs(np.delete(db, notch))) < 0.25
+    assert corr > 0.997
+    assert corr > out["irregularity"][0]
+
+
 def _write(path: Path, rows: list[str]) -> Path:
     path.write_text("\n".join(rows) + "\n")
     return path

@@ -449,3 +449,36 @@ def test_eq32_resampling_and_the_comb_zeros():
         speed_mps=25.0,
     )
     np.testing.assert_allclose(res.notches_hz, [25.0 / 3.0])
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"floor_acceleration_mps2": np.zeros(5)}, "floor_acceleration_mps2 has shape (5,)"),
+        ({"time_s": np.r_[0.0, 0.01, np.arange(2, 2000) * 0.01]}, None),
+        ({"speed_mps": -1.0}, "speed_mps = -1.0: must be finite and > 0"),
+        ({"band_hz": (0.0, 10.0)}, "band_hz = (0, 10) Hz must satisfy 0 < low < high"),
+        ({"regularization": 1.5}, "regularization = 1.5: must be in (0, 1)"),
+        ({"rate_hz": 20.0}, "must exceed twice the band's upper edge 10 Hz"),
+        ({"time_s": np.arange(2000) * 0.05}, "band_hz = (0.5, 10) Hz must satisfy 0 < low"),
+        ({"time_s": np.arange(2000) * 0.004}, "the record lasts 7.996 s; at least 10 s"),
+    ],
+    ids=["shape", "valid", "speed", "band", "eps", "rate", "nyquist", "short"],
+)
+def test_back_calculate_checks_its_arguments(kwargs, message):
+    # the function's own checks (the CLI's record reader names file and line before these)
+    t = np.arange(2000) * 0.01
+    args = dict(
+        time_s=t,
+        bogie_acceleration_mps2=np.sin(t),
+        floor_acceleration_mps2=np.sin(t),
+        bogie=BogieBounce(4000.0, 1.2e6, 1.24e4, 3.5e5, 1.85e4, 0.75),
+        speed_mps=11.1,
+    )
+    args.update(kwargs)
+    if message is None:
+        back_calculate(**args)
+        return
+    with pytest.raises(ValueError) as err:
+        back_calculate(**args)
+    assert message in str(err.value)

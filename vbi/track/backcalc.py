@@ -268,7 +268,8 @@ def back_calculate(
     Parameters
     ----------
     time_s : array_like (n,)
-        Uniform, increasing sample times of the record [s].
+        Increasing sample times of the record [s], uniform to 1 % of the step (the mean step
+        is used).
     bogie_acceleration_mps2 : array_like (n,)
         Vertical acceleration at the bogie centre ``z_b''`` [m/s^2] (seed 000 sensor b_1).
     floor_acceleration_mps2 : array_like (n,)
@@ -313,7 +314,11 @@ def back_calculate(
     for label, a in (("bogie_acceleration_mps2", acc_b), ("floor_acceleration_mps2", acc_c)):
         if a.shape != t.shape or t.ndim != 1:
             raise ValueError(f"{label} has shape {a.shape}; time_s has {t.shape} (1-D, equal)")
-    for label, a in (("time_s", t), ("bogie_acceleration_mps2", acc_b), ("floor", acc_c)):
+    for label, a in (
+        ("time_s", t),
+        ("bogie_acceleration_mps2", acc_b),
+        ("floor_acceleration_mps2", acc_c),
+    ):
         if not np.all(np.isfinite(a)):
             raise ValueError(
                 f"{label}: sample {int(np.flatnonzero(~np.isfinite(a))[0])} is not finite"
@@ -321,15 +326,15 @@ def back_calculate(
     if t.size < 3 or np.any(np.diff(t) <= 0.0):
         raise ValueError("time_s must hold 3 or more strictly increasing samples")
     dt = (t[-1] - t[0]) / (t.size - 1)
-    if np.max(np.abs(np.diff(t) - dt)) > 1e-3 * dt:
-        raise ValueError(f"time_s must be uniformly sampled (mean step {dt:g} s)")
+    if np.max(np.abs(np.diff(t) - dt)) > 1e-2 * dt:
+        raise ValueError(f"time_s must be uniformly sampled to 1 % (mean step {dt:g} s)")
     v = _check("speed_mps", speed_mps)
     eps = float(regularization)
     if not (0.0 < eps < 1.0):
         raise ValueError(f"regularization = {regularization!r}: must be in (0, 1)")
     trim = _check("trim_s", trim_s, strict=False)
-    lo, hi = (float(b) for b in band_hz)
     record_rate = 1.0 / dt
+    lo, hi = _check_band(band_hz, record_rate)
     fs = min(_check("rate_hz", rate_hz), record_rate)
     if fs <= 2.0 * hi:
         raise ValueError(

@@ -58,7 +58,7 @@ BANDS = list(zip(_EDGES[:-1], _EDGES[1:], strict=True))
 def _profile_csv(folder: Path, psd: str, seed: int) -> tuple[Path, Profile]:
     profile = generate_profile(
         psd,
-        length_m=450.0,
+        length_m=800.0,
         spacing_m=0.05,
         wavelength_min_m=0.5,
         wavelength_max_m=50.0,
@@ -131,7 +131,7 @@ def _reference(profile: Profile, data: pd.DataFrame, res: BackcalcResult, start_
     """The known profile under the front axle, band-passed and resampled like the record."""
     t = data.index.to_numpy()
     fs = (t.size - 1) / (t[-1] - t[0])
-    ze = profile.elevation(start_m + SPEED_KMH / 3.6 * t)
+    ze = profile.elevation(start_m + res.profile.ds_m * res.rate_hz * t)  # V = ds fs
     ref = resample_eq32(band_pass(ze, fs), fs, res.rate_hz)
     times = t[0] + np.arange(ref.size) / res.rate_hz
     keep = (times >= res.time_s[0] - 1e-9) & (times <= res.time_s[-1] + 1e-9)
@@ -165,21 +165,22 @@ def runs(tmp_path_factory):
 SOURCES = ["rigid", pytest.param("drake", marks=pytest.mark.slow)]
 
 
-def _notch_band(res: BackcalcResult) -> int:
-    """Index of the band holding the comb's zero (2 s_D wavelength): 3.7 Hz at 40 km/h."""
+def _notch_band(res: BackcalcResult) -> list[int]:
+    """The bands within 5 % of the comb's zero (2 s_D wavelength; 3.7 Hz at 40 km/h): the
+    regularized inverse takes about eps / (2 tau) Hz there (0.11 Hz at 40, 0.19 at 70 km/h)."""
     (f,) = res.notches_hz
-    return next(i for i, (a, b) in enumerate(BANDS) if a <= f < b)
+    return [i for i, (a, b) in enumerate(BANDS) if a < 1.05 * f and b > f / 1.05]
 
 
 @pytest.mark.parametrize("source", SOURCES)
 @pytest.mark.parametrize("psd", ["us_level_4", "us_level_5", "us_level_6"])
 def test_round_trip_recovers_the_known_profile(runs, psd, source, capsys):
     # Measured (24 s records, 3 s trimmed at each end, eps = 0.03; rigid / Drake): correlation
-    # 0.9985-0.9995 / 0.9980-0.9990; band levels within 0.16 / 0.15 dB except the one-third
+    # 0.9972-0.9988 / 0.9979-0.9989; band levels within 0.15 / 0.14 dB except the one-third
     # octave of the comb's zero at V / (4 s_D) = 3.7 Hz (a profile of wavelength twice the
-    # wheelbase pitches the bogie and does not bounce it: eq 28 cannot see it), 0.7-1.6 /
-    # 0.4-0.9 dB low. Allowed: 3x (0.45 dB, 1 - corr 0.005) and the issue's 2 dB in the notch
-    # band.
+    # wheelbase pitches the bogie and does not bounce it: eq 28 cannot see it), 0.1-0.4 /
+    # 0.2-0.6 dB low (other seeds: up to 1.6 dB). Allowed: 3x (0.45 dB, 1 - corr 0.008) and
+    # the issue's 2 dB in the notch band.
     scenario, profile, data, _ = runs(psd, source)
     res = _backcalc(data, scenario)
     ref = _reference(profile, data, res, START_M)
@@ -187,7 +188,27 @@ def test_round_trip_recovers_the_known_profile(runs, psd, source, capsys):
     with capsys.disabled():
         print(f"\n{psd} ({source}): corr {corr:.5f}, dB {np.round(db, 2)}")
     notch = _notch_band(res)
-    assert abs(db[notch]) < 2.0
+    assert np.all(np.abs(db[notch]) < 2.0)
+    assert np.max(np.abs(np.delete(db, notch))) < 0.45
+    assert corr > 0.992
+
+
+@pytest.mark.parametrize("speed_kmh", [50.0, 60.0, 70.0])
+def test_round_trip_at_seed000s_other_speeds(runs, speed_kmh, capsys):
+    # Seed 000 Figure 7's 50, 60 and 70 km/h (rigid route, level 5): the comb's zero moves to
+    # V / (4 s_D) = 4.6, 5.6, 6.5 Hz. Measured: corr >= 0.9995, bands within 0.2 dB but the
+    # notch's (0.5-1.0 dB low; at 60 km/h 5.6 Hz is at a band edge: 0.5 and 0.4 dB in two).
+    # Allowed as at 40 km/h.
+    _, profile, _, path = runs("us_level_5", "rigid")
+    scenario = _scenario(path).replace(**{"vehicle.speed_kmh": speed_kmh})
+    data = _run_rigid(scenario, profile)
+    res = _backcalc(data, scenario)
+    np.testing.assert_allclose(res.notches_hz, speed_kmh / 3.6 / (4 * 0.75))
+    corr, db = _compare(res.elevation_m, _reference(profile, data, res, START_M), res.rate_hz)
+    with capsys.disabled():
+        print(f"\n{speed_kmh} km/h: corr {corr:.5f}, dB {np.round(db, 2)}")
+    notch = _notch_band(res)
+    assert np.all(np.abs(db[notch]) < 2.0)
     assert np.max(np.abs(np.delete(db, notch))) < 0.45
     assert corr > 0.995
 
@@ -204,8 +225,8 @@ def test_two_cars_of_a_train_give_the_same_profile(runs, source, capsys):
     # Seed 000 sec. 5: the head car (motor) and car No. 2 (trailer) over the same track, each
     # back-calculated with its own m_b and m_c, agree. Here car 2 is heavier (bogie 4.6 t, body
     # 28 t) and starts 16 m behind; their profiles on the common distances (18.4 s of the
-    # first's 18). Measured (rigid / Drake): corr 0.9990 / 0.9983, bands within 0.01 / 0.03 dB
-    # but the notch band, 0.9 / 0.24 dB; allowed 3x (1 - corr 0.005, 0.1 dB) and 2 dB there.
+    # first's 18). Measured (rigid / Drake): corr 0.9985 / 0.9985, bands within 0.02 / 0.02 dB
+    # but the notch band, 0.46 / 0.48 dB; allowed 3x (1 - corr 0.005, 0.1 dB) and 2 dB there.
     scenario, profile, data, path = runs("us_level_5", source)
     second = _scenario(path, START_M - 16.0, bogie_mass_kg=4600.0, body_mass_kg=28000.0)
     data2 = _run(second) if source == "drake" else _run_rigid(second, profile)
@@ -215,7 +236,7 @@ def test_two_cars_of_a_train_give_the_same_profile(runs, source, capsys):
     with capsys.disabled():
         print(f"\ntwo cars ({source}): {za.size} samples, corr {corr:.5f}, dB {np.round(db, 2)}")
     notch = _notch_band(a)
-    assert abs(db[notch]) < 2.0
+    assert np.all(np.abs(db[notch]) < 2.0)
     assert np.max(np.abs(np.delete(db, notch))) < 0.1
     assert corr > 0.995
 
@@ -225,7 +246,7 @@ def test_both_bogies_of_a_car_give_the_same_profile(runs, capsys):
     # bogie and floor sensors (bogie 2's front axle at vehicle.start_m - 2 s_b) it must give the
     # same profile. s_b = 4 m here, so that 2 s_b is 72 samples of V / 100 Hz (a fractional
     # offset would need interpolation, a low-pass: -0.4 dB at 10 Hz for 0.4 sample). Measured:
-    # corr 0.9992, bands within 0.01 dB (notch band 0.66 dB); allowed 0.05 dB, 1 - corr 0.003
+    # corr 0.9990, bands within 0.01 dB (notch band 0.32 dB); allowed 0.05 dB, 1 - corr 0.003
     # and 2 dB.
     _, profile, _, path = runs("us_level_5", "rigid")
     scenario = _scenario(path, half_bogie_distance_m=4.0)
@@ -248,7 +269,7 @@ def test_both_bogies_of_a_car_give_the_same_profile(runs, capsys):
     with capsys.disabled():
         print(f"\ntwo bogies: {za.size} samples, corr {corr:.5f}, dB {np.round(db, 2)}")
     notch = _notch_band(b)
-    assert abs(db[notch]) < 2.0
+    assert np.all(np.abs(db[notch]) < 2.0)
     assert np.max(np.abs(np.delete(db, notch))) < 0.05
     assert corr > 0.997
 
@@ -259,11 +280,10 @@ def test_both_bogies_of_a_car_give_the_same_profile(runs, capsys):
 @pytest.mark.parametrize("source", SOURCES)
 def test_wrong_bogie_parameters_match_measurably_worse(runs, change, source, capsys):
     # The same record back-calculated with a wrong bogie. Measured, worst band but the notch's
-    # (right -> wrong), rigid / Drake: tyre stiffness x 1.5: 0.14 -> 5.0 dB / 0.15 -> 5.0 dB
-    # (corr 0.9995 -> 0.9968 / 0.9990 -> 0.9962); bogie mass x 1.3: 0.14 -> 2.7 dB / 0.15 ->
-    # 2.7 dB (corr 0.9995 -> 0.9987 / 0.9990 -> 0.9984): the high bands, where the tyre and
-    # inertia terms of eq 28 dominate. Asserted: beyond the issue's 2 dB and 6x (a third of
-    # the measured 18-35x) the right one's, and a lower correlation.
+    # (right -> wrong), rigid and Drake alike: tyre stiffness x 1.5: 0.14 -> 5.1 dB (corr
+    # 0.9988 -> 0.9968); bogie mass x 1.3: 0.14 -> 2.7 dB (corr 0.9988 -> 0.9983): the high
+    # bands, where the tyre and inertia terms of eq 28 dominate. Asserted: beyond the issue's
+    # 2 dB and 6x (a third of the measured 19-36x) the right one's, and a lower correlation.
     scenario, profile, data, _ = runs("us_level_5", source)
     right = _backcalc(data, scenario)
     params, _ = bogie_from_scenario(scenario)
@@ -360,7 +380,7 @@ def test_on_a_flexible_bridge_it_recovers_the_running_surface(tmp_path, capsys):
             print(f"\nflexible bridge, {name}: corr {corr:.5f}, dB {np.round(db, 2)}")
     notch = _notch_band(res)
     corr, db = out["surface"]
-    assert abs(db[notch]) < 2.0
+    assert np.all(np.abs(db[notch]) < 2.0)
     assert np.max(np.abs(np.delete(db, notch))) < 0.25
     assert corr > 0.997
     assert corr > out["irregularity"][0]

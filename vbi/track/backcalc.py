@@ -30,8 +30,8 @@ moves the bogie in pitch only and the bounce equation cannot see it (at 40 km/h 
 ``conj(c) / (|c|^2 + eps^2)``: the recovered profile lacks those components in bands of
 about ``eps / (2 tau)`` Hz around ``f_k`` instead of amplifying noise there without bound.
 ``eps = 0.03`` (measured on simulated round trips, ``tests/vbi/test_backcalc.py``): the
-one-third octave holding 3.7 Hz at 40 km/h comes out 0.4-0.9 dB low, every other band within
-0.15 dB; ``eps = 0.02`` lets the record's start and end ring at ``f_k`` (+2 dB in that band
+one-third octave holding 3.7 Hz at 40 km/h comes out 0.1-1.6 dB low, every other band within
+0.2 dB; ``eps = 0.02`` lets the record's start and end ring at ``f_k`` (+2 dB in that band
 with 2 s trimmed), ``eps = 0.05`` cuts 1.5-2.2 dB, ``eps = 0.1`` 3-3.6 dB.
 
 The record is zero-padded before the transforms (the convolution is linear, not circular);

@@ -43,6 +43,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
             "vbi.overrides",
             "vbi.state_info",
             "vbi.validation",
+            "vbi.diagram_graph",
         ),
     ),
     (

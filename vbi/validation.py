@@ -1,14 +1,15 @@
 """One validation pass before any simulation: can this scenario run, and how big is the run?
 
-:func:`check_runnable` is shared by ``vbi validate``, ``vbi run``, :func:`vbi.simulate.simulate`
-and :func:`~vbi.simulate.run`, the convergence studies and the measured-data loop. It builds no
-modal model and no Diagram: it reads the bridge's extent from its table (the spans of
+:func:`check_runnable` is shared by ``vbi validate``, ``vbi run``, :func:`vbi.simulate.simulate` and
+:func:`~vbi.simulate.run`, the convergence studies and the measured-data loop. It builds no Diagram
+(and no modal model but the analytic one of simply supported spans or a modal table's, for the
+stability of a fixed explicit step): it reads the bridge's extent from its table (the spans of
 ``bridge.spans_m``, of the library line :func:`bridges.library.get_bridge`, or the modal table
-file), the vehicle's reach from its kind (:class:`~vbi.systems.vehicle_kind.Reach`), and opens
-every file the scenario names (:mod:`vbi.file_checks`). Each check that fails raises
+file), the vehicle's reach from its kind (:class:`~vbi.systems.vehicle_kind.Reach`), and opens every
+file the scenario names (:mod:`vbi.file_checks`). Each check that fails raises
 :class:`~vbi.config.ScenarioError` naming the key, the value and what is allowed. The per-key and
-cross-key schema checks made when a file is read (:func:`vbi.scenario.validate`, including the
-keys a vehicle kind does not read) stay there; this pass adds what needs the whole run.
+cross-key schema checks made when a file is read (:func:`vbi.scenario.validate`, including the keys
+a vehicle kind does not read) stay there; this pass adds what needs the whole run.
 
 The rules, with ``V`` the speed, ``dt`` the (maximum) time step and ``T`` the duration:
 
@@ -33,6 +34,12 @@ The rules, with ``V`` the speed, ``dt`` the (maximum) time step and ``T`` the du
 - the radial contact law has its constants (Hertz ``G``, linear ``k1``) and a matrix vehicle's
   stiffness and damping are positive semi-definite;
 - an error-controlled run asks for an accuracy of at most :data:`MAX_ACCURACY`;
+- a fixed-step explicit integrator is stable for every bridge mode: a mode whose amplitude
+  the integrator's one-step map (:func:`vbi.integrators.step_amplification`) would multiply by
+  more than :data:`MAX_GROWTH` over the run's steps is an error naming the mode, its frequency
+  and ``2 pi f dt`` and the largest stable step (checked for the analytic simply supported
+  spans and modal tables, whose frequencies are known without a build; a library line's
+  modes are checked by the run's divergence monitor);
 - at most :data:`MAX_MODES` bridge modes; the logged table and the model (bridge tables,
   profiles and, for implicit integrators, the dense Jacobian) each below :data:`MAX_BYTES`.
 """
@@ -49,12 +56,18 @@ from bridges.library import get_bridge
 from vbi import kinds
 from vbi.config import ScenarioError, from_table
 from vbi.file_checks import check_modal_table, check_profile_csv
-from vbi.integrators import ERROR_CONTROLLED
+from vbi.integrators import ERROR_CONTROLLED, step_amplification
 from vbi.scenario import Scenario
+from vbi.scenario_parts import build_modal_model
 from vbi.systems.linear_vehicle import LinearVehicleModel
 from vbi.systems.vehicle_kind import Reach, VehicleKind
 from vehicles.linear_kinds import build_contact_law
 
+#: largest growth of a bridge mode's amplitude over a fixed-step explicit run (the one-step
+#: growth factor to the power of the steps) accepted: an integrator unstable for a mode but
+#: over too few steps for it to matter (an explicit Euler step on a lightly damped beam grows
+#: every mode a little) is allowed, a mode that would grow tenfold is not
+MAX_GROWTH = 10.0
 #: fewest integration steps of a run
 MIN_STEPS = 10
 #: fewest logged samples of a run
@@ -443,6 +456,44 @@ def _check_accuracy(scenario: Scenario, notes: list[str]) -> bool:
     return False
 
 
+def _check_stability(scenario: Scenario, steps: int) -> None:
+    """A fixed explicit step must be stable for the bridge's modes (see the module rules)."""
+    sim, b = scenario.simulation, scenario.bridge
+    if b.kind not in ("simply_supported", "table"):
+        return
+    model = build_modal_model(b, scenario.base_dir)
+    omega, zeta = model.omegas, model.damping_ratios
+    growth = step_amplification(sim.integrator, omega, zeta, sim.time_step_s)
+    if growth is None:
+        return
+    total = steps * np.log(np.maximum(growth, 1.0))
+    bad = np.flatnonzero(total > math.log(MAX_GROWTH))
+    if bad.size == 0:
+        return
+    k = int(bad[0])
+    f = model.frequencies_hz[k]
+    duration = steps * sim.time_step_s
+
+    def ok(dt: float) -> bool:
+        g = step_amplification(sim.integrator, omega, zeta, dt)
+        return bool(np.all(duration / dt * np.log(np.maximum(g, 1.0)) <= math.log(MAX_GROWTH)))
+
+    lo, hi = 0.0, sim.time_step_s  # bisection on the largest stable step
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if mid > 0 and ok(mid) else (lo, mid)
+    keep = int(np.flatnonzero(total > math.log(MAX_GROWTH))[0])
+    raise ScenarioError(
+        f"simulation.integrator = {sim.integrator!r} at the fixed simulation.time_step_s = "
+        f"{sim.time_step_s:g} s is unstable for bridge mode {k + 1} ({model.descriptions[k]}; "
+        f"{f:.4g} Hz, 2 pi f dt = {2 * math.pi * f * sim.time_step_s:.3g}): its amplitude would "
+        f"grow {growth[k]:.4g} times per step, {math.exp(min(total[k], 700.0)):.3g} times over "
+        f"the run's {steps} steps (allowed: {MAX_GROWTH:g}). Take simulation.time_step_s <= "
+        f"{lo:.3g} s, keep bridge.n_modes <= {keep} (the modes this step carries), or use an "
+        "implicit integrator (radau3; exponential_rk4 for a linear vehicle)"
+    )
+
+
 def _check_modes(scenario: Scenario) -> None:
     b = scenario.bridge
     if b.n_modes <= MAX_MODES:
@@ -498,6 +549,8 @@ def check_runnable(scenario: Scenario) -> RunPlan:
     _check_motion(scenario, bridge, offsets, reach, duration, notes)
     _check_vehicle_model(scenario, prepared)
     fixed = _check_accuracy(scenario, notes)
+    if fixed:
+        _check_stability(scenario, steps)
     files = list(bridge.files)
     profile_samples = 0
     if "irregularity" in kind.scenario_keys:

@@ -11,9 +11,12 @@ import numpy as np
 import pytest
 
 from bridges.modal_model import simply_supported_beam
+from vbi.config import ScenarioError
+from vbi.diagram import build_coupled_model
 from vbi.scenario import load_scenario
-from vbi.simulate import SimulationDiverged, simulate
+from vbi.simulate import SimulationDiverged, _integrate, simulate
 from vbi.state_info import describe_state
+from vbi.validation import check_runnable
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "vbi" / "examples"
 ROOT = Path(__file__).resolve().parents[2]
@@ -29,8 +32,13 @@ def test_explicit_rk3_diverges_in_a_mode_beyond_its_stability_bound():
             "simulation.output_rate_hz": 500.0,
         }
     )
+    # the validation pass refuses the run before it starts (vbi.validation._check_stability);
+    # the divergence monitor is what catches an instability it cannot foresee (a library
+    # line's modes, a vehicle's own), so it is exercised here on the built model directly
+    with pytest.raises(ScenarioError) as refused:
+        check_runnable(sc)
     with pytest.raises(SimulationDiverged) as info:
-        simulate(scenario=sc)
+        _integrate(build_coupled_model(sc), None)
     exc = info.value
     k = exc.mode
     assert exc.quantity in (f"bridge_q{k}", f"bridge_qdot{k}")
@@ -48,6 +56,9 @@ def test_explicit_rk3_diverges_in_a_mode_beyond_its_stability_bound():
     msg = str(exc)
     assert f"bridge mode {k} (span 1 vertical bending {k}; {f_k:.4g} Hz" in msg
     assert "@@" not in msg and exc.time_s > 0
+    # the mode that blew up is one the validation pass found unstable (it names the first)
+    first = int(str(refused.value).split("unstable for bridge mode ")[1].split(" ")[0])
+    assert first <= k
 
 
 def test_a_tiny_limit_names_the_vehicle_body_at_the_start():

@@ -223,6 +223,8 @@ def test_flexible_body_static_sag_and_logged_dof():
     res = run(
         {
             "simulation": {"duration_s": 0.01},  # 10 steps: the least a run may take
+            # the 8 modes RK3 carries at the default 1 ms (vbi.validation: stability)
+            "bridge": {"n_modes": 8},
             "vehicle": {"kind": "quarter_car", "start_m": -200.0,
                         "parameters": {"flexible_body": body}},
         }

@@ -7,8 +7,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from vbi.config import ScenarioError
+from vbi.diagram import build_coupled_model
 from vbi.scenario import load_scenario, scenario_from_dict
-from vbi.simulate import SimulationDiverged, simulate
+from vbi.simulate import SimulationDiverged, _integrate, simulate
+from vbi.validation import check_runnable
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "vbi" / "examples"
 
@@ -62,9 +65,15 @@ def test_lift_off_gives_zero_force_and_no_tension(tmp_path):
 
 
 def test_divergence_names_time_and_quantity():
-    sc = load_scenario(EXAMPLES / "sprung_mass.toml")
+    sc = load_scenario(EXAMPLES / "sprung_mass.toml").replace(
+        **{"simulation.integrator": "explicit_euler", "simulation.time_step_s": 1e-3}
+    )
+    # refused by the validation pass (explicit Euler grows every undamped mode; the 100-mode
+    # beam's highest at 1 ms by far more than tenfold); the monitor is run on the built model
+    with pytest.raises(ScenarioError, match="explicit_euler"):
+        check_runnable(sc)
     with pytest.raises(SimulationDiverged) as info:
-        simulate(scenario=sc, integrator="explicit_euler", time_step_s=1e-3)
+        _integrate(build_coupled_model(sc), None)
     err = info.value
     assert 0.0 < err.time_s < 1.0
     assert err.quantity.startswith("bridge_q")

@@ -10,12 +10,13 @@ from __future__ import annotations
 
 from vbi.config import ScenarioError
 from vbi.systems.vehicle_kind import VehicleKind
-from vehicles import bogie3d_kind, linear_kinds, suspended_monorail_kind
+from vehicles import bogie3d_kind, linear_kinds, straddle_seed001_kind, suspended_monorail_kind
 
 _BUILT_IN: tuple[VehicleKind, ...] = (
     *linear_kinds.KINDS,
     bogie3d_kind.KIND,
     suspended_monorail_kind.KIND,
+    straddle_seed001_kind.KIND,
 )
 
 _REGISTRY: dict[str, VehicleKind] = {k.name: k for k in _BUILT_IN}

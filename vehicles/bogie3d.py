@@ -185,12 +185,12 @@ def tyre_laws(
     )
 
 
-def tyre_model_from_config(contact) -> tuple[str, float | None]:
+def tyre_model_from_config(contact, default: str = "iwtcm") -> tuple[str, float | None]:
     """``(tyre_model, radial stiffness)`` from a :class:`vbi.scenario.ContactConfig`.
 
-    Unset keys give the IWTCM (the tyre of seed 003) and the vehicle's stiffness.
+    Unset keys give ``default`` (the IWTCM, the tyre of seed 003) and the vehicle's stiffness.
     """
-    model = getattr(contact, "tyre_model", None) or "iwtcm"
+    model = getattr(contact, "tyre_model", None) or default
     return model, getattr(contact, "tyre_radial_stiffness_N_per_m", None)
 
 

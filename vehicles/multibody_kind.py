@@ -92,6 +92,7 @@ def multibody_kind(
     add: Callable[..., Any],
     reach: Callable[[Any], tuple[float, float]],
     n_dofs: Callable[[Any], int] | None = None,
+    default_tyre_model: str = "iwtcm",
 ) -> VehicleKind:
     """The :class:`VehicleKind` of a multibody vehicle.
 
@@ -114,10 +115,12 @@ def multibody_kind(
     n_dofs : callable, optional
         ``params -> int``: the plant's degrees of freedom (for the size estimate of the
         validation pass, before the plant is built).
+    default_tyre_model : str
+        ``contact.tyre_model`` when the scenario leaves it unset.
     """
 
     def build(builder: DiagramBuilder, setup: VehicleSetup) -> VehicleHandles:
-        tyre_model, stiffness = tyre_model_from_config(setup.contact)
+        tyre_model, stiffness = tyre_model_from_config(setup.contact, default_tyre_model)
         vehicle = add(
             builder,
             setup.alignment,

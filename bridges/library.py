@@ -23,8 +23,9 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from bridges.line import BridgeLine, LineSpec, SpanSpec, build_line
+from bridges.straddle_beam import StraddleLineSpec, straddle_curve_line
 
-__all__ = ["BRIDGES", "bridge_names", "get_bridge", "build_bridge"]
+__all__ = ["BRIDGES", "bridge_names", "get_bridge", "build_bridge", "is_straddle"]
 
 _SRC = "seed 003 sec. 2.2.2 (span lengths, radii); number of spans: estimate (three)"
 
@@ -71,6 +72,43 @@ def seed003_mixed_line() -> LineSpec:
     )
 
 
+_SRC001 = (
+    "seed 001 Tables 3-4 (radius, superelevation rate); straights, 25 m transitions, 75 m arc "
+    "and 25 m simply supported spans: estimate"
+)
+
+
+def _seed001(name: str, radius_m: float, cant_rate: float) -> StraddleLineSpec:
+    return straddle_curve_line(
+        name, radius_m, cant_rate, straight_m=25.0, transition_m=25.0, arc_m=75.0, source=_SRC001
+    )
+
+
+def seed001_a1_r50() -> StraddleLineSpec:
+    """Seed 001 case A1: straddle track beam, R = 50 m with 9 % superelevation."""
+    return _seed001("seed001_a1_r50", 50.0, 0.09)
+
+
+def seed001_a2_r100() -> StraddleLineSpec:
+    """Seed 001 case A2 (= B3): R = 100 m with 9 % (Fig. 3)."""
+    return _seed001("seed001_a2_r100", 100.0, 0.09)
+
+
+def seed001_a3_r200() -> StraddleLineSpec:
+    """Seed 001 case A3: R = 200 m with 9 %."""
+    return _seed001("seed001_a3_r200", 200.0, 0.09)
+
+
+def seed001_b1_r100_3pct() -> StraddleLineSpec:
+    """Seed 001 case B1: R = 100 m with 3 %."""
+    return _seed001("seed001_b1_r100_3pct", 100.0, 0.03)
+
+
+def seed001_b2_r100_6pct() -> StraddleLineSpec:
+    """Seed 001 case B2: R = 100 m with 6 %."""
+    return _seed001("seed001_b2_r100_6pct", 100.0, 0.06)
+
+
 #: Factories of the named bridges.
 BRIDGES: dict[str, Callable[[], LineSpec]] = {
     f.__name__: f
@@ -81,6 +119,11 @@ BRIDGES: dict[str, Callable[[], LineSpec]] = {
         seed003_curved_r100_10x20,
         seed003_curved_r170,
         seed003_mixed_line,
+        seed001_a1_r50,
+        seed001_a2_r100,
+        seed001_a3_r200,
+        seed001_b1_r100_3pct,
+        seed001_b2_r100_6pct,
     )
 }
 
@@ -90,8 +133,14 @@ def bridge_names() -> list[str]:
     return sorted(BRIDGES)
 
 
-def get_bridge(name: str) -> LineSpec:
-    """The :class:`~bridges.line.LineSpec` of a named bridge."""
+def is_straddle(name: str) -> bool:
+    """Whether the named bridge is a straddle track-beam line (analytic spans,
+    :func:`bridges.straddle_beam.straddle_modal_model`) rather than an FE line."""
+    return isinstance(get_bridge(name), StraddleLineSpec)
+
+
+def get_bridge(name: str) -> LineSpec | StraddleLineSpec:
+    """The :class:`~bridges.line.LineSpec` (or straddle line) of a named bridge."""
     if name not in BRIDGES:
         raise ValueError(f"unknown bridge {name!r}; known {bridge_names()}")
     return BRIDGES[name]()
@@ -99,4 +148,9 @@ def get_bridge(name: str) -> LineSpec:
 
 def build_bridge(name: str, **kwargs: object) -> BridgeLine:
     """Build a named bridge; keyword arguments go to :func:`bridges.line.build_line`."""
+    if is_straddle(name):
+        raise ValueError(
+            f"bridge {name!r} is a straddle track-beam line with analytic spans: use "
+            "bridges.straddle_beam.straddle_modal_model(get_bridge(name)), not an FE build"
+        )
     return build_line(get_bridge(name), **kwargs)  # type: ignore[arg-type]

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bridges.library import get_bridge
+from bridges.library import get_bridge, is_straddle
 from bridges.modal_model import (
     ModalModel,
     load_modal_table,
@@ -18,6 +18,7 @@ from bridges.modal_model import (
     simply_supported_beam,
 )
 from bridges.reduction import reduce_line
+from bridges.straddle_beam import straddle_modal_model
 from vbi.scenario import BridgeConfig, IrregularityConfig, Scenario
 from vbi.track import irregularity as irr
 from vbi.track.geometry import Alignment, Straight
@@ -35,6 +36,11 @@ def build_modal_model(cfg: BridgeConfig, base_dir: str | Path = ".") -> ModalMod
             mass_per_length_kg_per_m=cfg.mass_per_length_kg_per_m,
             n_modes=cfg.n_modes,
             damping_ratio=cfg.damping_ratio,
+        )
+    elif cfg.kind == "library" and is_straddle(cfg.name):
+        # straddle track beam: analytic modes of its simply supported concrete spans
+        model = straddle_modal_model(
+            get_bridge(cfg.name), n_modes=cfg.n_modes, damping_ratio=cfg.damping_ratio or 0.02
         )
     elif cfg.kind == "library":
         # reduced (CMS) or full FE modes of a library line, cached on disk by their inputs;

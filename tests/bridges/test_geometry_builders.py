@@ -20,7 +20,7 @@ from bridges.girder import (
     station_count,
     sweep_shell_mesh,
 )
-from bridges.library import bridge_names, build_bridge, get_bridge
+from bridges.library import bridge_names, build_bridge, get_bridge, is_straddle
 from bridges.line import BearingSpec, LineSpec, SpanSpec, build_line
 from bridges.report import TABLE_COLUMNS, classify_modes, modes_report, plot_span_modes
 from bridges.sections_library import (
@@ -676,8 +676,9 @@ def test_spring_warping_column():
     assert spring_forces(g, u)[0][0] == pytest.approx(2e9 * (-0.35e-4))
 
 
-@pytest.mark.parametrize("name", bridge_names())
+@pytest.mark.parametrize("name", [n for n in bridge_names() if not is_straddle(n)])
 def test_every_library_bridge_builds(name):
+    # the straddle track-beam lines have analytic spans: tests/bridges/test_straddle_beam.py
     spec = get_bridge(name)
     line = build_bridge(name, kind="frame", coarse=True)
     assert line.span_names == [f"span{k + 1}" for k in range(len(spec.spans))]

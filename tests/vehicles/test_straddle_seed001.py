@@ -108,3 +108,19 @@ def test_zero_net_lateral_load_at_the_balancing_speed(arc):
     # the car body's CoM 0.09 m inside the centreline leaves about -m g sin(gamma) y / R:
     # measured 22 N, 8e-4 of m g sin(gamma)
     assert abs(net) < 3e-3 * weight_component
+
+
+def test_bad_parameters_fail_with_the_key_and_the_allowed_values():
+    from vbi.config import ScenarioError, from_table
+    from vehicles.straddle_bogie import StraddleBogieLayout
+    from vehicles.straddle_seed001 import bogie_layout
+
+    with pytest.raises(ScenarioError, match=r"vehicle\.parameters\.load.*AW1.*AW0"):
+        from_table(Seed001Parameters, {"load": "AW1"}, "vehicle.parameters")
+    with pytest.raises(ScenarioError, match="steering_preload_N.*radius"):
+        Seed001Parameters(steering_preload_N=4.0e5)  # 0.33 m deflection of a 0.25 m tyre
+    with pytest.raises(ScenarioError, match="spring_half_spacing_m"):
+        from_table(Seed001Parameters, {"spring_half_spacing_m": -0.5}, "vehicle.parameters")
+    layout = bogie_layout(Seed001Parameters())
+    with pytest.raises(ValueError, match="steering_z_m.*above the running surface"):
+        StraddleBogieLayout(**{**layout.__dict__, "steering_z_m": 0.3})

@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from bridges.modal_model import ModalModel
+from bridges.modal_model import ModalModel, TabulatedModeShapes
 from vbi.track.geometry import Alignment, Arc, Clothoid, Straight
 
 __all__ = [
@@ -329,11 +329,22 @@ class ScaledSineShapes:
 
 
 def straddle_modal_model(
-    line: StraddleLineSpec, *, n_modes: int = 30, damping_ratio: float = 0.02
+    line: StraddleLineSpec,
+    *,
+    n_modes: int = 30,
+    damping_ratio: float = 0.02,
+    grid_m: float | None = 0.1,
 ) -> ModalModel:
     """Analytic modes of the line's simply supported spans (module docstring), the lowest
     ``n_modes``, with the modal damping ratio ``damping_ratio`` (default 2 %, an estimate for
-    prestressed concrete)."""
+    prestressed concrete).
+
+    ``grid_m``: the shapes are tabulated with their exact values and slopes every ``grid_m``
+    [m] (:class:`~bridges.modal_model.TabulatedModeShapes`: the three directions then share
+    one compiled interpolation in :class:`~vbi.systems.modal_bridge.ModalBridge`, with the
+    kinks at the piers kept by a node 1 um either side; cubic
+    Hermite error ``(k h)^4 / 384`` of the shape, 2e-7 for the 10th order of a 25 m span at
+    0.1 m); ``None`` keeps the closed-form sines (:class:`ScaledSineShapes`)."""
     if n_modes < 1:
         raise ValueError(f"n_modes = {n_modes}: must be >= 1")
     sec = line.section
@@ -363,8 +374,22 @@ def straddle_modal_model(
     kk = order * np.pi / lengths[span]
     z_top = sec.centroid_below_top_m  # the running surface above the centroid
 
+    grid = None
+    if grid_m is not None:
+        if not grid_m > 0:
+            raise ValueError(f"grid_m = {grid_m}: must be > 0 [m] or None")
+        # a node 1 um either side of each inner pier: each with its own span's slope, so that
+        # the C1 interpolation keeps the shapes' kinks at the piers (over 2 um)
+        grid = np.linspace(0.0, st[-1], int(math.ceil(st[-1] / grid_m)) + 1)
+        piers = st[1:-1]
+        grid = grid[np.min(np.abs(grid[:, None] - piers[None, :]), axis=1, initial=1.0) > 1e-3]
+        grid = np.sort(np.concatenate([grid, piers - 1e-6, piers + 1e-6]))
+
     def shapes(amp):
-        return ScaledSineShapes(starts[span], lengths[span], kk, np.asarray(amp, float))
+        exact = ScaledSineShapes(starts[span], lengths[span], kk, np.asarray(amp, float))
+        if grid is None:
+            return exact
+        return TabulatedModeShapes(grid, *exact.evaluate(grid))
 
     ones = np.ones(n_modes)
     masses = np.where(fam == "torsion", ip, m) * lengths[span] / 2.0

@@ -73,7 +73,7 @@ def test_torsion_constants():
 def test_modal_sums_give_the_static_midspan_deflection_and_twist():
     line = get_bridge("seed001_a2_r100")
     sec = line.section
-    model = straddle_modal_model(line, n_modes=1200, damping_ratio=0.0)
+    model = straddle_modal_model(line, n_modes=1200, damping_ratio=0.0, grid_m=None)
     e, g = sec.material.youngs_modulus_Pa, sec.material.shear_modulus_Pa
     s_mid = np.array([line.pier_stations_m[3] + 12.5])  # mid-span of span 4 (on the arc)
     k = model.modal_masses_kg * (2 * np.pi * model.frequencies_hz) ** 2
@@ -110,3 +110,16 @@ def test_seed001_lines_cant_and_transitions():
         StraddleBeamSection(kind="tee")
     with pytest.raises(ValueError, match="misses the side faces"):
         StraddleBeamSection().check_face_height("steering tyre", 1.8)
+
+
+def test_tabulated_shapes_equal_the_sines():
+    line = get_bridge("seed001_a1_r50")
+    exact = straddle_modal_model(line, n_modes=60, grid_m=None)
+    table = straddle_modal_model(line, n_modes=60)  # 0.1 m grid, exact values and slopes
+    s = np.random.default_rng(1).uniform(-2.0, line.length_m + 2.0, 4000)
+    for d in ("vertical", "lateral", "torsion"):
+        (p0, d0), (p1, d1) = getattr(exact, d).evaluate(s), getattr(table, d).evaluate(s)
+        # cubic Hermite on 0.1 m, the kinks at the piers kept: measured 4.1e-8 (values, unit
+        # amplitude) and 2.0e-6 of the largest slope
+        assert np.abs(p1 - p0).max() < 1.2e-7
+        assert np.abs(d1 - d0).max() < 6e-6 * np.abs(d0).max()

@@ -33,7 +33,8 @@ from pydrake.multibody.tree import LinearBushingRollPitchYaw
 from pydrake.systems.framework import DiagramBuilder
 
 from vbi.contact.fiala import FialaParameters
-from vbi.track.geometry import Alignment
+from vbi.track.geometry import Alignment, Straight
+from vehicles import modes
 from vehicles.straddle_bogie import (
     StraddleBogieLayout,
     stack_tyre_sets,
@@ -231,3 +232,36 @@ def dof_indices(car: StraddleCar) -> np.ndarray:
     pick = (1, 2, 4, 5, 3)  # chain order X, Y, Z, yaw, roll, pitch
     chains = [car.bodies.car_body_joints, *car.bodies.bogie_joints]
     return np.array([chains[b][j].velocity_start() for b in range(3) for j in pick])
+
+
+def mode_table(
+    params: Seed001Parameters | None = None,
+    *,
+    radial_stiffness_N_per_m: float | None = None,
+    gravity_mps2: float = 9.81,
+    max_frequency_hz: float = 25.0,
+):
+    """Natural modes of the car at its static equilibrium on a straight rigid track.
+
+    :func:`vehicles.modes.linearize` (Drake's linearization of the plant with the tyres'
+    tangents, no slip forces) and :func:`vehicles.modes.vehicle_modes`: one row per mode with
+    its frequency [Hz], modal damping ratio and description.
+    """
+    p = params or Seed001Parameters()
+    al = Alignment([Straight(200.0)], start_xyz_m=(-100.0, 0.0, 0.0))
+    b = DiagramBuilder()
+    car = add_seed001_car(
+        b,
+        al,
+        p,
+        speed_mps=0.0,
+        start_m=100.0,
+        radial_stiffness_N_per_m=radial_stiffness_N_per_m,
+        gravity_mps2=gravity_mps2,
+        driving_slip=False,
+    )
+    d = b.Build()
+    ctx = d.CreateDefaultContext()
+    car.set_pose_on_track(ctx)
+    car.static_equilibrium(d, ctx)
+    return modes.vehicle_modes(modes.linearize(car, ctx), max_frequency_hz=max_frequency_hz)

@@ -163,3 +163,18 @@ def test_eigenfrequencies_of_the_hand_model_equal_the_mode_table(linearized):
     # pitch, car-body upper sway); the lowest mode is the car-body upper sway
     np.testing.assert_allclose(table["frequency_hz"].to_numpy(), f_hand, rtol=7.5e-4)
     assert table["description"].iloc[0].startswith("car body roll")
+
+
+def test_mode_table_function_weightless_and_with_gravity(linearized):
+    from vehicles.straddle_seed001 import mode_table
+
+    p, car, lin = linearized
+    m, k, _ = hand_matrices(p, car)
+    f_hand = np.sqrt(np.clip(sla.eigh(k, m, eigvals_only=True), 0.0, None)) / (2.0 * np.pi)
+    light = mode_table(p, gravity_mps2=0.01)
+    np.testing.assert_allclose(light["frequency_hz"], f_hand[f_hand > 0.05], rtol=7.5e-4)
+    # with the weights, the car body standing on springs 1.3 m below its CoM loses roll
+    # stiffness (the -m g h the paper's eq 5 leaves out): upper sway 0.468 -> 0.360 Hz at AW2
+    full = mode_table(p)
+    assert full["description"].iloc[0].startswith("car body roll")
+    assert full["frequency_hz"].iloc[0] < 0.85 * light["frequency_hz"].iloc[0]

@@ -31,6 +31,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
+from bridges.straddle_beam import StraddleBeamSection
 from vbi.config import ScenarioError
 from vehicles.tyre_parameters import EST as _EST
 from vehicles.tyre_parameters import param as _p
@@ -183,6 +184,12 @@ class Seed001Parameters:
         0.9, "car-body floor (the accelerometers) below the car-body CoM", _EST + "layout"
     )
     beam_width_m: float = _p(0.69, "track-beam width", SEED001 + " sec. 3.2: 690 mm")
+    beam_depth_m: float = _p(
+        1.5,
+        "track-beam depth (the side faces' height: the steering and stabilizing tyres must "
+        "press on them)",
+        _EST + "bridges.straddle_beam.StraddleBeamSection",
+    )
 
     def __post_init__(self) -> None:
         if self.load not in LOAD_MASS_KG:
@@ -190,6 +197,15 @@ class Seed001Parameters:
                 f"vehicle.parameters.load = {self.load!r} is not allowed: use one of "
                 f"{tuple(LOAD_MASS_KG)}"
             )
+        section = StraddleBeamSection(width_m=self.beam_width_m, depth_m=self.beam_depth_m)
+        for name, depth in (
+            ("steering", -self.bogie_cg_height_m),
+            ("stabilizing", self.stabilizing_below_cg_m - self.bogie_cg_height_m),
+        ):
+            try:
+                section.check_face_height(f"vehicle.parameters ({name} tyres)", depth)
+            except ValueError as exc:
+                raise ScenarioError(str(exc)) from None
         for name in ("steering", "stabilizing"):
             r = getattr(self, f"{name}_radius_m")
             d = getattr(self, f"{name}_preload_N") / getattr(self, f"{name}_stiffness_N_per_m")

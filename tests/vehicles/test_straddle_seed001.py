@@ -121,6 +121,8 @@ def test_bad_parameters_fail_with_the_key_and_the_allowed_values():
         Seed001Parameters(steering_preload_N=4.0e5)  # 0.33 m deflection of a 0.25 m tyre
     with pytest.raises(ScenarioError, match="spring_half_spacing_m"):
         from_table(Seed001Parameters, {"spring_half_spacing_m": -0.5}, "vehicle.parameters")
+    with pytest.raises(ScenarioError, match="stabilizing tyres.*misses the side faces"):
+        Seed001Parameters(stabilizing_below_cg_m=1.6)  # 1.75 m down a 1.5 m deep beam
     layout = bogie_layout(Seed001Parameters())
     with pytest.raises(ValueError, match="steering_z_m.*above the running surface"):
         StraddleBogieLayout(**{**layout.__dict__, "steering_z_m": 0.3})

@@ -43,6 +43,8 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
             "vbi.overrides",
             "vbi.state_info",
             "vbi.validation",
+            # the coupled Diagram linearized about equilibrium, response PSDs (issue 13)
+            "vbi.linearize",
         ),
     ),
     (

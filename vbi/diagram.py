@@ -12,6 +12,12 @@ modal bridge and wires them::
 A 3D vehicle on a bridge with vertical modes only is joined through two constant gains
 (vertical rows of the deck loads in, vertical deck kinematics out). Every logged quantity is an
 output port with named columns (units in the names), listed in :attr:`CoupledModel.logged`.
+
+For the linearization (:mod:`vbi.linearize`) two options of :func:`build_coupled_model`:
+``irregularity_input=True`` replaces the track irregularity inside the contact system by an
+exported input port ``"irregularity"`` (``r`` [m] then ``dr/dt`` [m/s] under each contact),
+and ``rigid_deck=True`` leaves the bridge out (the deck kinematics held at zero: the vehicle
+on a rigid track).
 """
 
 from __future__ import annotations
@@ -21,7 +27,7 @@ from typing import Any
 
 import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput, MatrixGain
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, MatrixGain
 
 from bridges.modal_model import ModalModel
 from vbi import kinds
@@ -43,9 +49,9 @@ class CoupledModel:
     ----------
     scenario : Scenario
     diagram : Diagram
-    bridge : ModalBridge or VerticalVbi
+    bridge : ModalBridge or VerticalVbi or None
         The bridge system (for the linear kinds the fused vehicle-contact-bridge system,
-        which is also ``vehicle`` and ``contact``).
+        which is also ``vehicle`` and ``contact``); ``None`` with ``rigid_deck``.
     vehicle : System
         The vehicle system (a LinearVehicle, MovingLoads or the MultibodyPlant).
     contact : System or None
@@ -90,8 +96,26 @@ class CoupledModel:
         return names
 
 
-def build_coupled_model(scenario: Scenario) -> CoupledModel:
+def build_coupled_model(
+    scenario: Scenario, *, irregularity_input: bool = False, rigid_deck: bool = False
+) -> CoupledModel:
     """Build the coupled Diagram of ``scenario``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario.
+    irregularity_input : bool
+        Export the contact's irregularity input as the Diagram input port ``"irregularity"``
+        (2 nc: ``r`` [m] then ``dr/dt`` [m/s] per contact) instead of the scenario's profile
+        (the track is smooth but for that input).
+    rigid_deck : bool
+        No bridge: the deck kinematics at the contacts are held at zero.
+
+    Raises
+    ------
+    ScenarioError
+        ``irregularity_input`` for a vehicle kind whose contact has no such port.
 
     Returns
     -------
@@ -115,7 +139,7 @@ def build_coupled_model(scenario: Scenario) -> CoupledModel:
                 f"({modal.length_m} m): give simulation.duration_s or a smaller start"
             )
     profile = None
-    if "irregularity" in kind.scenario_keys:
+    if "irregularity" in kind.scenario_keys and not irregularity_input:
         profile = build_irregularity(
             scenario.irregularity,
             scenario.base_dir,
@@ -130,11 +154,29 @@ def build_coupled_model(scenario: Scenario) -> CoupledModel:
         gravity_mps2=sim.gravity_mps2,
         irregularity=profile,
         alignment=build_alignment(scenario) if kind.needs_alignment else None,
-        modal=modal,
+        modal=None if rigid_deck else modal,
+        irregularity_input=irregularity_input,
     )
     handles = kind.build(builder, setup)
-    bridge = handles.bridge if handles.bridge is not None else _add_bridge(builder, modal, handles)
-    logged = {**_bridge_logged(bridge), **handles.logged}
+    if irregularity_input:
+        if handles.irregularity_input is None:
+            raise ScenarioError(
+                f"vehicle.kind = {v_cfg.kind!r} has no irregularity input port: the "
+                "linearization with irregularity inputs supports the linear vehicle kinds"
+            )
+        builder.ExportInput(handles.irregularity_input, "irregularity")
+    if rigid_deck:
+        bridge = None
+        if handles.deck_kinematics is not None:
+            zero = np.zeros(handles.deck_kinematics.size())
+            src = builder.AddNamedSystem("rigid_deck", ConstantVectorSource(zero))
+            builder.Connect(src.get_output_port(), handles.deck_kinematics)
+        logged = dict(handles.logged)
+    else:
+        bridge = handles.bridge
+        if bridge is None:
+            bridge = _add_bridge(builder, modal, handles)
+        logged = {**_bridge_logged(bridge), **handles.logged}
     for item in logged.values():
         item.sink = LogVectorOutput(item.port, builder, 1.0 / sim.output_rate_hz)
     diagram = builder.Build()

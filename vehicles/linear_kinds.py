@@ -206,7 +206,7 @@ def _build_linear(builder: DiagramBuilder, setup: VehicleSetup) -> VehicleHandle
         getattr(model, "wheel_radius_m", None) or LinearEffectParameters.wheel_radius_m,
     )
     sides = getattr(model, "contact_sides", None)
-    if _COMPOSED.get() or setup.modal is None:
+    if _COMPOSED.get() or setup.modal is None or setup.irregularity_input:
         return _build_linear_composed(builder, setup, law, profile)
     vbi = builder.AddNamedSystem(
         "vbi",
@@ -249,7 +249,11 @@ def _build_linear_composed(
     contact = builder.AddNamedSystem(
         "contact",
         WheelTrackContact(
-            law, model.n_contacts, profile=profile, sides=getattr(model, "contact_sides", None)
+            law,
+            model.n_contacts,
+            profile=profile,
+            sides=getattr(model, "contact_sides", None),
+            irregularity_input=setup.irregularity_input,
         ),
     )
     builder.Connect(vehicle.contact_points_port, contact.contact_points_port)
@@ -266,6 +270,7 @@ def _build_linear_composed(
         logged=_linear_logged(vehicle, contact, model, profile),
         motion=LinearVehicleMotion(vehicle, law, setup.gravity_mps2),
         model=model,
+        irregularity_input=contact.irregularity_input_port,
     )
 
 

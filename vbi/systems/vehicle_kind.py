@@ -93,6 +93,10 @@ class VehicleSetup:
     modal : ModalModel or None
         The bridge's modal model, for kinds that build the bridge with the vehicle in one
         system (:attr:`VehicleHandles.bridge`).
+    irregularity_input : bool
+        Give the contact an input port for the irregularity under each contact
+        (:attr:`VehicleHandles.irregularity_input`), for the linearization
+        (:mod:`vbi.linearize`); a kind that cannot leaves the handle ``None``.
     """
 
     prepared: Any
@@ -102,6 +106,7 @@ class VehicleSetup:
     irregularity: Any = None
     alignment: Any = None
     modal: Any = None
+    irregularity_input: bool = False
 
 
 @dataclass
@@ -136,6 +141,10 @@ class VehicleHandles:
         The bridge, when the kind built it together with the vehicle (one fused system with
         the ports of :class:`~vbi.systems.modal_bridge.ModalBridge`); ``None``: the assembly
         adds a :class:`ModalBridge` and wires it through ``interface``.
+    irregularity_input : InputPort or None
+        With :attr:`VehicleSetup.irregularity_input`: the port taking the irregularity under
+        each contact, ``r`` [m] then ``dr/dt`` [m/s] (2 nc, contacts in
+        ``contact_names`` order).
     """
 
     vehicle: Any
@@ -149,6 +158,7 @@ class VehicleHandles:
     motion: VehicleMotion
     model: Any = None
     bridge: Any = None
+    irregularity_input: InputPort | None = None
 
 
 def _no_summary(data: pd.DataFrame, prepared: Any) -> dict[str, float]:

@@ -20,6 +20,9 @@ inputs
     ``contact_points`` (2 nc): ``s`` [m] then ``ds/dt`` [m/s].
     ``wheel_kinematics`` (2 nc): wheel contact-point displacement [m] then velocity [m/s].
     ``deck_kinematics`` (2 nc): deck displacement [m] then velocity [m/s] at the contacts.
+    ``irregularity_input`` (2 nc, only with ``irregularity_input=True``): an irregularity
+    ``r_i`` [m] then its rate ``dr_i/dt`` [m/s] under each contact, added to the profile's
+    (the linearization's input: :mod:`vbi.linearize`).
 outputs
     ``wheel_forces`` (nc): force on the wheels [N], upward positive.
     ``deck_forces`` (nc): force on the deck [N], upward positive (``-wheel_forces``).
@@ -59,6 +62,8 @@ class WheelTrackContact(LeafSystem):
         Track irregularity; ``None`` for a smooth track.
     sides : array_like of int, optional
         Side (0 left, 1 right) of each contact for the irregularity lookup; default left.
+    irregularity_input : bool
+        Declare the ``irregularity_input`` port (module docstring).
     """
 
     def __init__(
@@ -68,6 +73,7 @@ class WheelTrackContact(LeafSystem):
         *,
         profile: VerticalProfile | None = None,
         sides: np.ndarray | None = None,
+        irregularity_input: bool = False,
     ) -> None:
         LeafSystem.__init__(self)
         self.law = law
@@ -77,15 +83,20 @@ class WheelTrackContact(LeafSystem):
         self.contact_points_port = self.DeclareVectorInputPort("contact_points", 2 * nc)
         self.wheel_kinematics_port = self.DeclareVectorInputPort("wheel_kinematics", 2 * nc)
         self.deck_kinematics_port = self.DeclareVectorInputPort("deck_kinematics", 2 * nc)
+        tickets = {
+            self.contact_points_port.ticket(),
+            self.wheel_kinematics_port.ticket(),
+            self.deck_kinematics_port.ticket(),
+        }
+        self.irregularity_input_port = None
+        if irregularity_input:
+            self.irregularity_input_port = self.DeclareVectorInputPort("irregularity_input", 2 * nc)
+            tickets.add(self.irregularity_input_port.ticket())
         model = AbstractValue.Make(np.zeros((5, nc)))
         self._cache = self.DeclareCacheEntry(
             "contact forces, deflections, status, irregularity",
             ValueProducer(allocate=model.Clone, calc=self._calc_contacts),
-            {
-                self.contact_points_port.ticket(),
-                self.wheel_kinematics_port.ticket(),
-                self.deck_kinematics_port.ticket(),
-            },
+            tickets,
         )
         prereq = {self._cache.ticket()}
         self.wheel_forces_port = self.DeclareVectorOutputPort(
@@ -104,9 +115,16 @@ class WheelTrackContact(LeafSystem):
             "irregularity", nc, self._output_row(3, 1.0), prereq
         )
 
-    def evaluate(self, points: np.ndarray, wheel: np.ndarray, deck: np.ndarray) -> np.ndarray:
+    def evaluate(
+        self,
+        points: np.ndarray,
+        wheel: np.ndarray,
+        deck: np.ndarray,
+        extra: np.ndarray | None = None,
+    ) -> np.ndarray:
         """Contact quantities for stacked inputs (the same computation as the cache entry).
 
+        ``extra`` (2 nc): the ``irregularity_input`` values, added to the profile's.
         Returns an array (5, nc): force [N], deflection [m], status, irregularity [m],
         deflection rate [m/s].
         """
@@ -117,6 +135,8 @@ class WheelTrackContact(LeafSystem):
         else:
             r, slope = self.profile.vertical(s, self.sides)
             r_dot = slope * s_dot
+        if extra is not None:
+            r, r_dot = r + extra[:nc], r_dot + extra[nc:]
         d = deck[:nc] + r - wheel[:nc]
         d_dot = deck[nc:] + r_dot - wheel[nc:]
         force, in_contact = self.law.force(d, d_dot)
@@ -125,11 +145,15 @@ class WheelTrackContact(LeafSystem):
         return out
 
     def _calc_contacts(self, context, value) -> None:
+        extra = None
+        if self.irregularity_input_port is not None:
+            extra = self.irregularity_input_port.Eval(context)
         value.set_value(
             self.evaluate(
                 self.contact_points_port.Eval(context),
                 self.wheel_kinematics_port.Eval(context),
                 self.deck_kinematics_port.Eval(context),
+                extra,
             )
         )
 

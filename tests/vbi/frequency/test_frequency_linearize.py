@@ -1,0 +1,138 @@
+"""The coupled Diagram linearized about static equilibrium (vbi.linearize) against references.
+
+References: the matrix route of :mod:`vbi.frequency.linear_system` (the same vehicle on a rigid
+track with its Hertz contacts linearized at the static load, written from the matrices), the
+exact time-lag identities of a two-axle vehicle (seed 002 eqs 6-9), and the closed-form
+eigenvalues of a sprung mass on one bridge mode.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vbi.config import ScenarioError
+from vbi.frequency.linear_system import frequency_response, rigid_track_model, state_space
+from vbi.frequency.spectra import wheel_response_psd
+from vbi.frequency.state_space import frequency_response as ss_frequency_response
+from vbi.linearize import linearize_scenario, response_spectrum
+from vbi.scenario import load_scenario
+from vehicles.coach_seed002 import VERTICAL_DOFS, CoachParameters, coach_seed002_vertical
+
+EXAMPLES = Path(__file__).resolve().parents[3] / "vbi" / "examples"
+F_HZ = np.linspace(0.1, 30.0, 300)
+
+
+def _column(dof: str, quantity: str) -> str:
+    rot = dof.endswith(("roll", "pitch"))
+    if quantity == "displacement":
+        return f"vehicle_{dof}_{'rad' if rot else 'm'}"
+    return f"vehicle_{dof}_acceleration_{'rad_per_s2' if rot else 'mps2'}"
+
+
+@pytest.fixture(scope="module")
+def coach():
+    return linearize_scenario(load_scenario(EXAMPLES / "coach_seed002_45kmh.toml"))
+
+
+@pytest.fixture(scope="module")
+def coach_matrices():
+    return rigid_track_model(coach_seed002_vertical(CoachParameters()))
+
+
+@pytest.mark.parametrize("quantity", ["displacement", "acceleration"])
+def test_coach_diagram_response_equals_the_matrix_route(coach, coach_matrices, quantity):
+    # The Diagram (LinearVehicle + WheelTrackContact with the irregularity input port, rigid
+    # deck) linearized by central differences about its Newton equilibrium, against H(f) from
+    # the matrices with the Hertz tangent 1.5 P^(1/3) / G at the static loads. Both are the
+    # same linear model; the difference is the O(h^2) truncation of the Hertz tangent.
+    # Measured: 2.1e-8 of each output's largest |H| (all 17 DOFs, 8 inputs, 0.1-30 Hz).
+    h_d = coach.frequency_response(F_HZ, [_column(d, quantity) for d in VERTICAL_DOFS])
+    h_m = frequency_response(coach_matrices, F_HZ, outputs=list(VERTICAL_DOFS), quantity=quantity)
+    scale = np.max(np.abs(h_m), axis=(0, 2), keepdims=True)
+    assert np.max(np.abs(h_d - h_m) / scale) < 6e-8
+
+
+def test_coach_diagram_eigenvalues_equal_the_matrix_route(coach, coach_matrices):
+    # Measured: 4.3e-8 relative (scales as step^2: 4.3e-6 at step 1e-6).
+    a, _, _, _ = state_space(coach_matrices)
+    ref = np.linalg.eigvals(a)
+    lam = coach.eigenvalues()
+    assert lam.size == ref.size
+    rel = np.abs(lam[:, None] - ref[None, :]).min(axis=1) / np.abs(lam)
+    assert rel.max() < 1.5e-7
+
+
+def test_two_axle_pitch_vanishes_and_bounce_doubles_on_the_diagram_route():
+    # Issue 13 / seed 002 eq 9: at f = k V / b (wheelbase b = k wavelengths) both axles see
+    # the same input: the symmetric bogie's pitch PSD vanishes and its bounce PSD is
+    # 4 |H_1|^2 S_r (twice the amplitude of one axle). Here with H(f) of the linearized Diagram.
+    lin = linearize_scenario(load_scenario(EXAMPLES / "bogie_us5.toml"))
+    v = lin.speed_mps
+    b = float(np.ptp(lin.offsets_m))
+    f = np.array([1.0, 2.0, 3.0]) * v / b
+    outs = ["vehicle_frame_z_acceleration_mps2", "vehicle_frame_pitch_acceleration_rad_per_s2"]
+    h = lin.frequency_response(f, outs)
+    s = wheel_response_psd(h, f, np.ones(f.size), lin.offsets_m, v)
+    # measured: bounce 1.7e-12 from 4 |H_1|^2 (the central differences of the two axles'
+    # columns differ at round-off), pitch 2.3e-31 of one axle's |H|^2
+    np.testing.assert_allclose(s[:, 0], 4.0 * np.abs(h[:, 0, 0]) ** 2, rtol=5e-12)
+    assert np.all(s[:, 1] <= 1e-29 * np.abs(h[:, 1, 0]) ** 2)
+    # and the route's own PSD (the scenario's US level 5 input) is zero there too
+    spec = response_spectrum(lin, f, outs[1:])
+    assert np.all(spec.psd[:, 0] <= 1e-29 * spec.input_psd * np.abs(h[:, 1, 0]) ** 2)
+
+
+def test_sprung_mass_on_one_bridge_mode_has_the_two_dof_eigenvalues():
+    # deck = "modal": a sprung mass m on its contact spring k held at midspan of a simply
+    # supported span with one mode (phi(L/2) = 1, modal mass M, frequency w_b): the undamped
+    # two-DOF system [m 0; 0 M], [k -k phi; -k phi M w_b^2 + k phi^2] has the eigenvalues of
+    # its characteristic quadratic in w^2 (below).
+    sc = load_scenario(EXAMPLES / "sprung_mass.toml")
+    sc = sc.replace(
+        **{
+            "bridge.n_modes": 1,
+            "bridge.damping_ratio": 0.0,
+            "irregularity.kind": "none",
+        }
+    )
+    span = sc.bridge.spans_m[0]
+    lin = linearize_scenario(sc, deck="modal", position_m=span / 2)
+    p = lin.model.vehicle_model
+    m, k = float(p.mass[0, 0]), float(p.contact_law["stiffness_N_per_m"])
+    modal = lin.model.modal_model
+    mb, wb = float(modal.modal_masses_kg[0]), float(modal.omegas[0])
+    phi = float(modal.vertical.evaluate(np.array([span / 2]))[0][0, 0])
+    kb = mb * wb**2
+    # det([k - m w^2, -k phi; -k phi, kb + k phi^2 - mb w^2]) = 0
+    a2, a1, a0 = m * mb, -(m * (kb + k * phi**2) + mb * k), k * kb
+    w2 = np.roots([a2, a1, a0])
+    expected = np.sort(np.sqrt(w2.real))
+    lam = lin.eigenvalues()
+    got = np.sort(np.unique(np.round(np.abs(lam), 9)))
+    # measured: 1.1e-11 relative (a linear model: central differences exact to round-off);
+    # undamped: real parts 1e-16 of |lambda|
+    np.testing.assert_allclose(got, expected, rtol=4e-11)
+    assert np.max(np.abs(lam.real)) < 1e-12 * np.max(np.abs(lam))
+
+
+def test_state_space_response_solves_when_a_is_defective():
+    # A double integrator (a Jordan block, no eigenvector basis): H = 1 / (i w)^2 exactly.
+    a = np.array([[0.0, 1.0], [0.0, 0.0]])
+    b, c, d = np.array([[0.0], [1.0]]), np.array([[1.0, 0.0]]), np.zeros((1, 1))
+    f = np.array([0.5, 1.0, 4.0])
+    h = ss_frequency_response(a, b, c, d, f)
+    np.testing.assert_allclose(h[:, 0, 0], 1.0 / (2j * np.pi * f) ** 2, rtol=1e-13)
+
+
+def test_bad_scenarios_are_named(coach):
+    sc = coach.scenario
+    with pytest.raises(ScenarioError, match="vehicle_body_z_acceleration_mps2"):
+        linearize_scenario(sc, ["vehicle_body_z_acceleraton_mps2"])
+    with pytest.raises(ScenarioError, match="deck must be one of rigid, modal"):
+        linearize_scenario(sc, deck="flexible")
+    flat = [{"wheel": "wheelset1_left", "depth_m": 1e-3, "length_m": 0.05}]
+    with pytest.raises(ScenarioError, match="contact.wheel_flats .* not smooth"):
+        linearize_scenario(sc.replace(**{"contact.wheel_flats": flat}))
+    with pytest.raises(ScenarioError, match="irregularity.kind = 'none'"):
+        response_spectrum(linearize_scenario(sc.replace(**{"irregularity.kind": "none"})), F_HZ)

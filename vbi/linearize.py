@@ -1,0 +1,321 @@
+"""A scenario's coupled Diagram linearized about static equilibrium, and its response PSD.
+
+:func:`linearize_scenario` builds the scenario's Diagram (:func:`vbi.diagram.build_coupled_model`)
+with the irregularity under every contact as the exported input port ``"irregularity"``
+(``r`` [m] then ``dr/dt`` [m/s] per contact) instead of a profile, finds the static equilibrium
+under gravity (:func:`vbi.equilibrium.solve_static_equilibrium`), holds the vehicle at its
+position (speed 0: fixed contact positions on the modal bridge, or no bridge with
+``deck="rigid"``) and linearizes the Diagram there by central differences
+(:func:`vbi.frequency.state_space.linearize_diagram`): ``x' = A x + B [r; r']``,
+``y = C x + D [r; r']`` for any logged output columns ``y``.
+
+For a harmonic input ``r_j = e^{i w t}`` (so ``r_j' = i w r_j``) the frequency response of the
+outputs is ``H(f) = C (i w I - A)^{-1} (B_r + i w B_r') + D_r + i w D_r'``
+(:meth:`LinearizedScenario.frequency_response`), and the response PSD to the scenario's
+irregularity PSD at the running speed, with the wheels' time lags ``tau_j = offset_j / V``
+and the rails' coherence, is seed 002 eq 5 (:func:`vbi.frequency.spectra.wheel_response_psd`;
+:func:`response_spectrum`).
+
+What is linearized: the vehicle (linear matrices or a multibody plant), its contact law
+(tangent at the static load: Hertz, polynomial/IWTCM) and, with ``deck="modal"``, the modal
+bridge with the contacts fixed at the vehicle's position (``vehicle.start_m``; the convective
+terms vanish at speed 0). What is not: wheel flats and out-of-round wheels (excitations
+outside the irregularity), lift-off (a contact that is not loaded at equilibrium).
+
+References
+----------
+.. [002] Seed 002 (Gangadharan et al. 2008), eqs 4-9 (receptances, time lags).
+.. [D] Drake ``systems::Linearize`` (what :mod:`vbi.frequency.state_space` stands in for).
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from vbi.config import ScenarioError
+from vbi.diagram import CoupledModel, build_coupled_model
+from vbi.equilibrium import StaticEquilibriumError, solve_static_equilibrium
+from vbi.frequency.spectra import temporal_psd, wheel_response_psd
+from vbi.frequency.state_space import (
+    OutputSelection,
+    StateSpace,
+    frequency_response,
+    linearize_diagram,
+)
+from vbi.scenario import Scenario
+
+__all__ = [
+    "DECKS",
+    "LinearizedScenario",
+    "output_columns",
+    "linearize_scenario",
+    "response_spectrum",
+    "select_outputs",
+]
+
+#: how the bridge enters the linearization
+DECKS = ("rigid", "modal")
+_TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class LinearizedScenario:
+    """The linearized coupled model of a scenario (module docstring).
+
+    Attributes
+    ----------
+    scenario : Scenario
+    model : CoupledModel
+        The Diagram that was linearized (irregularity input, bridge or rigid deck).
+    state_space : StateSpace
+        ``A, B, C, D`` about the equilibrium; inputs ``[r (nc), r' (nc)]``.
+    state_names, output_names, contact_names : list of str
+        Names of the states, output columns (units in the names) and contacts.
+    offsets_m : ndarray (nc,)
+        Distance of each contact behind the vehicle's reference point [m].
+    sides : ndarray of int (nc,)
+        Rail of each contact (0 left, 1 right).
+    speed_mps : float
+        Running speed of the scenario [m/s] (for the time lags and the temporal PSD).
+    deck : str
+        ``"rigid"`` or ``"modal"``.
+    """
+
+    scenario: Scenario
+    model: CoupledModel
+    state_space: StateSpace
+    state_names: list[str]
+    output_names: list[str]
+    contact_names: list[str]
+    offsets_m: np.ndarray
+    sides: np.ndarray
+    speed_mps: float
+    deck: str
+
+    @property
+    def n_contacts(self) -> int:
+        return len(self.contact_names)
+
+    def eigenvalues(self) -> NDArray[np.complex128]:
+        """Eigenvalues of ``A`` [1/s], by increasing ``|lambda|``."""
+        lam = np.linalg.eigvals(self.state_space.a)
+        return lam[np.argsort(np.abs(lam))]
+
+    def frequency_response(
+        self, f_hz: ArrayLike, outputs: list[str] | None = None
+    ) -> NDArray[np.complex128]:
+        """``H(f)`` (n_f, n_out, nc): each output per unit harmonic irregularity [m] under each
+        contact (module docstring); ``outputs`` a subset of :attr:`output_names`."""
+        ss, nc = self.state_space, self.n_contacts
+        rows = list(range(len(self.output_names)))
+        if outputs is not None:
+            rows = [self.output_names.index(o) for o in select_outputs(outputs, self.output_names)]
+        h = frequency_response(ss.a, ss.b, ss.c[rows], ss.d[rows], f_hz)
+        w = _TWO_PI * np.asarray(f_hz, dtype=float)
+        return h[..., :nc] + 1j * w[:, None, None] * h[..., nc:]
+
+
+def output_columns(model: CoupledModel) -> list[str]:
+    """Every logged column of a built model, in port order."""
+    return [c for item in model.logged.values() for c in item.columns]
+
+
+def select_outputs(names: list[str] | str, available: list[str]) -> list[str]:
+    """``names`` checked against ``available`` (a ScenarioError lists close names)."""
+    names = [names] if isinstance(names, str) else list(names)
+    for name in names:
+        if name not in available:
+            close = difflib.get_close_matches(name, available, n=5, cutoff=0.5)
+            hint = f"; close names: {', '.join(close)}" if close else ""
+            raise ScenarioError(
+                f"output column {name!r} is not logged by this scenario{hint} (the run's "
+                f"{len(available)} columns: `vbi run` writes them, or see "
+                "vbi.linearize.output_columns)"
+            )
+    return names
+
+
+def _selections(model: CoupledModel, names: list[str]) -> list[OutputSelection]:
+    where = {}
+    for item in model.logged.values():
+        for i, col in enumerate(item.columns):
+            where[col] = (item.port, i)
+    out = []
+    for name in names:
+        port, i = where[name]
+        out.append(OutputSelection(port.get_system(), port, (i,)))
+    return out
+
+
+def _check_smooth(scenario: Scenario) -> None:
+    c = scenario.contact
+    if c.wheel_flats or c.wheel_out_of_round:
+        key = "contact.wheel_flats" if c.wheel_flats else "contact.wheel_out_of_round"
+        raise ScenarioError(
+            f"{key} is set: a wheel defect is an excitation outside the track irregularity "
+            "and a flat's impact is not smooth; the linearization cannot carry it (remove it)"
+        )
+
+
+def linearize_scenario(
+    scenario: Scenario,
+    outputs: list[str] | None = None,
+    *,
+    deck: str = "rigid",
+    position_m: float | None = None,
+    step: float = 1e-7,
+) -> LinearizedScenario:
+    """Linearize the scenario's coupled Diagram about its static equilibrium.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (a linear vehicle kind: its contact takes the irregularity input).
+    outputs : list of str, optional
+        Logged column names to keep as outputs (default all).
+    deck : {"rigid", "modal"}
+        ``"rigid"``: no bridge (the vehicle on a rigid track); ``"modal"``: the scenario's
+        modal bridge with the contacts held at ``position_m``.
+    position_m : float, optional
+        Arc length of the vehicle's reference point [m] (default ``vehicle.start_m``).
+    step : float
+        Relative central-difference step (:func:`linearize_diagram`).
+
+    Returns
+    -------
+    LinearizedScenario
+
+    Raises
+    ------
+    ScenarioError
+        An unknown ``deck`` or output column, a part that is not smooth (wheel defects, a
+        contact lifted off at equilibrium), a kind without an irregularity input, no static
+        equilibrium.
+    """
+    if deck not in DECKS:
+        raise ScenarioError(f"deck must be one of {', '.join(DECKS)}; got {deck!r}")
+    _check_smooth(scenario)
+    if position_m is not None:
+        if not math.isfinite(position_m):
+            raise ScenarioError(f"position_m must be finite [m]; got {position_m!r}")
+        scenario = scenario.replace(**{"vehicle.start_m": float(position_m)})
+    model = build_coupled_model(scenario, irregularity_input=True, rigid_deck=deck == "rigid")
+    available = output_columns(model)
+    names = available if outputs is None else select_outputs(outputs, available)
+    diagram = model.diagram
+    context = diagram.CreateDefaultContext()
+    port = diagram.GetInputPort("irregularity")
+    nc = port.size() // 2
+    port.FixValue(context, np.zeros(2 * nc))
+    try:
+        solve_static_equilibrium(
+            diagram, context, motion=model.motion, gravity_mps2=scenario.simulation.gravity_mps2
+        )
+    except StaticEquilibriumError as exc:
+        raise ScenarioError(f"no static equilibrium to linearize about: {exc}") from None
+    model.motion.set_speed(context, 0.0)
+    _check_contacts(model, context)
+    ss = linearize_diagram(
+        diagram, context, input_port=port, outputs=_selections(model, names), step=step
+    )
+    vm = model.vehicle_model
+    offsets = np.asarray(vm.contact_offsets_m, dtype=float)
+    sides = np.asarray(getattr(vm, "contact_sides", np.zeros(nc, dtype=int)), dtype=int)
+    return LinearizedScenario(
+        scenario=scenario,
+        model=model,
+        state_space=ss,
+        state_names=model.state_names(),
+        output_names=list(names),
+        contact_names=list(vm.contact_names),
+        offsets_m=offsets,
+        sides=sides,
+        speed_mps=float(scenario.vehicle.speed_mps),
+        deck=deck,
+    )
+
+
+def _check_contacts(model: CoupledModel, context) -> None:
+    """Every contact loaded at the equilibrium (lift-off is where the law is not smooth)."""
+    contact = model.contact
+    port = getattr(contact, "contact_status_port", None)
+    if port is None:
+        return
+    status = np.asarray(port.Eval(contact.GetMyContextFromRoot(context)))
+    off = np.flatnonzero(status < 0.5)
+    if off.size:
+        names = [model.vehicle_model.contact_names[i] for i in off]
+        raise ScenarioError(
+            f"contact(s) {', '.join(names)} lifted off at static equilibrium: the contact law "
+            "is not smooth at lift-off, so the scenario cannot be linearized there"
+        )
+
+
+@dataclass(frozen=True)
+class Spectrum:
+    """Response PSDs of outputs to the scenario's irregularity.
+
+    Attributes
+    ----------
+    f_hz : ndarray (n_f,)
+        Frequencies [Hz].
+    psd : ndarray (n_f, n_out)
+        One-sided PSD [output unit^2/Hz].
+    input_psd : ndarray (n_f,)
+        Temporal PSD of one rail's irregularity [m^2/Hz].
+    outputs : list of str
+        Output column names.
+    coherence : float
+        Coherence of the left and right rails (1 identical, 0 independent).
+    """
+
+    f_hz: np.ndarray
+    psd: np.ndarray
+    input_psd: np.ndarray
+    outputs: list[str]
+    coherence: float
+
+
+def response_spectrum(
+    lin: LinearizedScenario, f_hz: ArrayLike, outputs: list[str] | None = None
+) -> Spectrum:
+    """Response PSD of outputs to the scenario's ``[irregularity]`` PSD (seed 002 eq 5).
+
+    The input is the catalogue PSD ``irregularity.psd`` in the band ``wavelength_min_m ..
+    wavelength_max_m`` times ``scale^2``, at the running speed ``vehicle.speed_mps``, the same
+    on both rails with coherence 1 (``same_left_right = true``) or 0 (independent rails).
+
+    Raises
+    ------
+    ScenarioError
+        ``irregularity.kind`` is not ``"psd"``; bad frequencies.
+    """
+    cfg = lin.scenario.irregularity
+    if cfg.kind != "psd":
+        raise ScenarioError(
+            f"irregularity.kind = {cfg.kind!r}: the response PSD needs kind = 'psd' (a "
+            "catalogue spectrum, `vbi psd`)"
+        )
+    names = lin.output_names if outputs is None else select_outputs(outputs, lin.output_names)
+    f = np.asarray(f_hz, dtype=float)
+    try:
+        s_r = temporal_psd(
+            cfg.psd,
+            f,
+            lin.speed_mps,
+            wavelength_min_m=cfg.wavelength_min_m,
+            wavelength_max_m=cfg.wavelength_max_m,
+        ) * (cfg.scale**2)
+    except ValueError as exc:
+        raise ScenarioError(str(exc)) from None
+    gamma = 1.0 if cfg.same_left_right else 0.0
+    h = lin.frequency_response(f, names)
+    psd = wheel_response_psd(
+        h, f, s_r, lin.offsets_m, lin.speed_mps, sides=lin.sides, coherence=gamma
+    )
+    return Spectrum(f_hz=f, psd=psd, input_psd=s_r, outputs=list(names), coherence=gamma)

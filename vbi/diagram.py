@@ -22,12 +22,12 @@ on a rigid track).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, MatrixGain
+from pydrake.systems.primitives import Adder, ConstantVectorSource, LogVectorOutput, MatrixGain
 
 from bridges.modal_model import ModalModel
 from vbi import kinds
@@ -36,6 +36,7 @@ from vbi.motion import FixedLoadsMotion, VehicleMotion
 from vbi.scenario import Scenario
 from vbi.scenario_parts import build_alignment, build_irregularity, build_modal_model
 from vbi.systems.modal_bridge import ModalBridge
+from vbi.systems.tyre_set import RUNNING
 from vbi.systems.vehicle_kind import LoggedPort, VehicleHandles, VehicleKind, VehicleSetup
 
 __all__ = ["CoupledModel", "LoggedPort", "build_coupled_model"]
@@ -158,24 +159,32 @@ def build_coupled_model(
         irregularity_input=irregularity_input,
     )
     handles = kind.build(builder, setup)
+    surface_shift = None
     if irregularity_input:
-        if handles.irregularity_input is None:
+        if handles.irregularity_input is not None:
+            builder.ExportInput(handles.irregularity_input, "irregularity")
+        elif handles.interface == "3d" and handles.deck_kinematics is not None:
+            surface_shift = _surface_shift_input(builder, handles, setup.alignment, v_cfg)
+        else:
             raise ScenarioError(
-                f"vehicle.kind = {v_cfg.kind!r} has no irregularity input port: the "
-                "linearization with irregularity inputs supports the linear vehicle kinds"
+                f"vehicle.kind = {v_cfg.kind!r} takes no irregularity input: the "
+                "linearization with irregularity inputs supports the linear vehicle kinds and "
+                "the 3D (tyre) kinds"
             )
-        builder.ExportInput(handles.irregularity_input, "irregularity")
+    deck_in = handles.deck_kinematics
+    if surface_shift is not None:
+        deck_in = surface_shift.get_input_port(0)  # the bridge's (or rigid deck's) share
     if rigid_deck:
         bridge = None
-        if handles.deck_kinematics is not None:
-            zero = np.zeros(handles.deck_kinematics.size())
+        if deck_in is not None:
+            zero = np.zeros(deck_in.size())
             src = builder.AddNamedSystem("rigid_deck", ConstantVectorSource(zero))
-            builder.Connect(src.get_output_port(), handles.deck_kinematics)
+            builder.Connect(src.get_output_port(), deck_in)
         logged = dict(handles.logged)
     else:
         bridge = handles.bridge
         if bridge is None:
-            bridge = _add_bridge(builder, modal, handles)
+            bridge = _add_bridge(builder, modal, replace(handles, deck_kinematics=deck_in))
         logged = {**_bridge_logged(bridge), **handles.logged}
     for item in logged.values():
         item.sink = LogVectorOutput(item.port, builder, 1.0 / sim.output_rate_hz)
@@ -195,6 +204,43 @@ def build_coupled_model(
         motion=handles.motion,
         kind=kind,
     )
+
+
+def _surface_shift_input(builder: DiagramBuilder, handles: VehicleHandles, alignment, v_cfg):
+    """The irregularity of a 3D (tyre) kind as the exported input ``"irregularity"``.
+
+    Input ``[r (nt), r' (nt)]``: the shift of each tyre's surface, along the vertical for a
+    running surface and along the lateral (left positive) for a side face, and its rate. A shift
+    of the surface is a deck motion at that tyre (:mod:`vbi.systems.tyre_contact`: a running
+    surface follows ``w_v Z``, a side face ``w_l n``), so the input is added to the deck
+    kinematics: ``deck = bridge (or 0) + G [r; r']``. The contact shifts its surfaces along the
+    canted ``u_c`` and ``n_c``, equal to ``Z`` and ``n`` on an uncanted track; a canted track is
+    refused.
+
+    Returns
+    -------
+    Adder
+        Its input 0 takes the bridge's deck kinematics (or zeros); its output feeds the vehicle.
+    """
+    tyres = handles.contact.tyres
+    nt = tyres.n
+    s_grid = np.linspace(v_cfg.start_m - 200.0, v_cfg.start_m + 200.0, 801)
+    if alignment is not None and np.any(np.abs(alignment.cant(s_grid)) > 1e-12):
+        raise ScenarioError(
+            "the track is canted near the vehicle: the 3D irregularity input (a deck motion "
+            "along the vertical and the horizontal normal) needs an uncanted track there"
+        )
+    gain = np.zeros((6 * nt, 2 * nt))
+    idx = np.arange(nt)
+    row = np.where(tyres.surface == RUNNING, 0, 1) * nt + idx  # w_v or w_l block
+    gain[row, idx] = 1.0
+    gain[3 * nt + row, nt + idx] = 1.0
+    shift = builder.AddNamedSystem("irregularity_to_deck", MatrixGain(gain))
+    add = builder.AddNamedSystem("deck_plus_irregularity", Adder(2, 6 * nt))
+    builder.ExportInput(shift.get_input_port(), "irregularity")
+    builder.Connect(shift.get_output_port(), add.get_input_port(1))
+    builder.Connect(add.get_output_port(), handles.deck_kinematics)
+    return add
 
 
 def _add_bridge(builder: DiagramBuilder, modal: ModalModel, v: VehicleHandles) -> ModalBridge:

@@ -35,6 +35,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
 from vbi.config import ScenarioError
@@ -48,12 +49,15 @@ from vbi.frequency.state_space import (
     linearize_diagram,
 )
 from vbi.scenario import Scenario
+from vbi.systems.tyre_set import RUNNING
+from vehicles.modes import LinearizedVehicle, vehicle_modes
 
 __all__ = [
     "DECKS",
     "LinearizedScenario",
     "output_columns",
     "linearize_scenario",
+    "mode_table",
     "response_spectrum",
     "select_outputs",
 ]
@@ -80,6 +84,9 @@ class LinearizedScenario:
         Distance of each contact behind the vehicle's reference point [m].
     sides : ndarray of int (nc,)
         Rail of each contact (0 left, 1 right).
+    directions : tuple of str (nc,)
+        Irregularity component of each input: ``"vertical"`` (profile of a running surface)
+        or ``"lateral"`` (alignment of a side face, 3D kinds).
     speed_mps : float
         Running speed of the scenario [m/s] (for the time lags and the temporal PSD).
     deck : str
@@ -94,6 +101,7 @@ class LinearizedScenario:
     contact_names: list[str]
     offsets_m: np.ndarray
     sides: np.ndarray
+    directions: tuple[str, ...]
     speed_mps: float
     deck: str
 
@@ -223,21 +231,36 @@ def linearize_scenario(
     ss = linearize_diagram(
         diagram, context, input_port=port, outputs=_selections(model, names), step=step
     )
-    vm = model.vehicle_model
-    offsets = np.asarray(vm.contact_offsets_m, dtype=float)
-    sides = np.asarray(getattr(vm, "contact_sides", np.zeros(nc, dtype=int)), dtype=int)
+    names_c, offsets, sides, directions = _input_layout(model, context)
     return LinearizedScenario(
         scenario=scenario,
         model=model,
         state_space=ss,
         state_names=model.state_names(),
         output_names=list(names),
-        contact_names=list(vm.contact_names),
+        contact_names=names_c,
         offsets_m=offsets,
         sides=sides,
+        directions=directions,
         speed_mps=float(scenario.vehicle.speed_mps),
         deck=deck,
     )
+
+
+def _input_layout(model: CoupledModel, context) -> tuple:
+    """Names, offsets behind the leading contact [m], sides and components of the inputs."""
+    tyres = getattr(model.contact, "tyres", None)
+    if tyres is None:  # a linear vehicle: its contacts, offsets and rails
+        vm = model.vehicle_model
+        nc = vm.n_contacts
+        sides = np.asarray(getattr(vm, "contact_sides", np.zeros(nc, dtype=int)), dtype=int)
+        offsets = np.asarray(vm.contact_offsets_m, dtype=float)
+        return list(vm.contact_names), offsets, sides, ("vertical",) * nc
+    contact = model.contact
+    s = np.asarray(contact.contact_points_port.Eval(contact.GetMyContextFromRoot(context)))
+    s = s[: tyres.n]
+    directions = tuple("vertical" if k == RUNNING else "lateral" for k in tyres.surface)
+    return list(tyres.names), float(s.max()) - s, np.asarray(tyres.side, dtype=int), directions
 
 
 def _check_contacts(model: CoupledModel, context) -> None:
@@ -249,7 +272,9 @@ def _check_contacts(model: CoupledModel, context) -> None:
     status = np.asarray(port.Eval(contact.GetMyContextFromRoot(context)))
     off = np.flatnonzero(status < 0.5)
     if off.size:
-        names = [model.vehicle_model.contact_names[i] for i in off]
+        tyres = getattr(contact, "tyres", None)
+        all_names = tyres.names if tyres is not None else model.vehicle_model.contact_names
+        names = [all_names[i] for i in off]
         raise ScenarioError(
             f"contact(s) {', '.join(names)} lifted off at static equilibrium: the contact law "
             "is not smooth at lift-off, so the scenario cannot be linearized there"
@@ -288,7 +313,9 @@ def response_spectrum(
 
     The input is the catalogue PSD ``irregularity.psd`` in the band ``wavelength_min_m ..
     wavelength_max_m`` times ``scale^2``, at the running speed ``vehicle.speed_mps``, the same
-    on both rails with coherence 1 (``same_left_right = true``) or 0 (independent rails).
+    on both rails with coherence 1 (``same_left_right = true``) or 0 (independent rails); for
+    the side faces of 3D kinds ``irregularity.lateral_psd`` (none if empty), uncorrelated with
+    the vertical profile (seed 002 sec. 3): the two components' PSDs add.
 
     Raises
     ------
@@ -303,19 +330,83 @@ def response_spectrum(
         )
     names = lin.output_names if outputs is None else select_outputs(outputs, lin.output_names)
     f = np.asarray(f_hz, dtype=float)
-    try:
-        s_r = temporal_psd(
-            cfg.psd,
-            f,
-            lin.speed_mps,
-            wavelength_min_m=cfg.wavelength_min_m,
-            wavelength_max_m=cfg.wavelength_max_m,
-        ) * (cfg.scale**2)
-    except ValueError as exc:
-        raise ScenarioError(str(exc)) from None
+
+    def rail_psd(name: str) -> np.ndarray:
+        try:
+            s_in = temporal_psd(
+                name,
+                f,
+                lin.speed_mps,
+                wavelength_min_m=cfg.wavelength_min_m,
+                wavelength_max_m=cfg.wavelength_max_m,
+            )
+        except ValueError as exc:
+            raise ScenarioError(f"irregularity: {exc}") from None
+        return s_in * cfg.scale**2
+
+    s_r = rail_psd(cfg.psd)
+    s_lat = rail_psd(cfg.lateral_psd) if cfg.lateral_psd else None
     gamma = 1.0 if cfg.same_left_right else 0.0
     h = lin.frequency_response(f, names)
-    psd = wheel_response_psd(
-        h, f, s_r, lin.offsets_m, lin.speed_mps, sides=lin.sides, coherence=gamma
-    )
+    direction = np.asarray(lin.directions)
+    psd = np.zeros((f.size, len(names)))
+    components = (("vertical", s_r), ("lateral", s_lat))
+    for component, s_in in components:
+        cols = np.flatnonzero(direction == component)
+        if cols.size == 0 or s_in is None:
+            continue
+        psd += wheel_response_psd(
+            h[:, :, cols],
+            f,
+            s_in,
+            lin.offsets_m[cols],
+            lin.speed_mps,
+            sides=lin.sides[cols],
+            coherence=gamma,
+        )
     return Spectrum(f_hz=f, psd=psd, input_psd=s_r, outputs=list(names), coherence=gamma)
+
+
+def mode_table(lin: LinearizedScenario, **kwargs) -> pd.DataFrame:
+    """The mode table (:func:`vehicles.modes.vehicle_modes`) of a linearized multibody kind.
+
+    ``M`` is the plant's mass matrix at the equilibrium, ``K = -M A_vq`` and ``C = -M A_vv``
+    the blocks of the linearized Diagram (everything the Diagram holds: tyres, slip forces as
+    evaluated at speed 0, the travel servo).
+
+    Parameters
+    ----------
+    lin : LinearizedScenario
+        Of a multibody kind with ``deck="rigid"`` (the state is the plant's).
+    **kwargs
+        Passed to :func:`vehicles.modes.vehicle_modes` (``max_frequency_hz``...).
+
+    Raises
+    ------
+    ScenarioError
+        Not a multibody kind, or a Diagram with states besides the plant's.
+    """
+    vehicle = lin.model.vehicle_model
+    plant = getattr(vehicle, "plant", None)
+    if plant is None:
+        raise ScenarioError("mode_table needs a multibody vehicle kind (bogie_3d, sms_train)")
+    ss = lin.state_space
+    nq, nv = plant.num_positions(), plant.num_velocities()
+    if ss.a.shape[0] != nq + nv or nq != nv:
+        raise ScenarioError(
+            "mode_table needs deck = 'rigid' (the Diagram's state the plant's, q' = v)"
+        )
+    context = lin.model.diagram.CreateDefaultContext()
+    pctx = plant.GetMyMutableContextFromRoot(context)
+    plant.SetPositionsAndVelocities(pctx, ss.x0)
+    m = plant.CalcMassMatrix(pctx)
+    k, c = -m @ ss.a[nq:, :nq], -m @ ss.a[nq:, nq:]
+    second = LinearizedVehicle(
+        M=m, C=c, K=k, q0=ss.x0[:nq], plant=plant, context=pctx,
+        K_plant=k, C_plant=c, K_tyres=np.zeros_like(k), C_tyres=np.zeros_like(c),
+    )  # fmt: skip
+    layout = getattr(vehicle, "layout", None)
+    if layout is not None:
+        kwargs.setdefault("kinds", layout.kinds)
+        kwargs.setdefault("cars", layout.car_of)
+    return vehicle_modes(second, **kwargs)

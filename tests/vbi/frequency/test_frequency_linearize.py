@@ -15,7 +15,7 @@ from vbi.config import ScenarioError
 from vbi.frequency.linear_system import frequency_response, rigid_track_model, state_space
 from vbi.frequency.spectra import wheel_response_psd
 from vbi.frequency.state_space import frequency_response as ss_frequency_response
-from vbi.linearize import linearize_scenario, response_spectrum
+from vbi.linearize import linearize_scenario, mode_table, response_spectrum
 from vbi.scenario import load_scenario
 from vehicles.coach_seed002 import VERTICAL_DOFS, CoachParameters, coach_seed002_vertical
 
@@ -136,3 +136,100 @@ def test_bad_scenarios_are_named(coach):
         linearize_scenario(sc.replace(**{"contact.wheel_flats": flat}))
     with pytest.raises(ScenarioError, match="irregularity.kind = 'none'"):
         response_spectrum(linearize_scenario(sc.replace(**{"irregularity.kind": "none"})), F_HZ)
+
+
+# --------------------------------------------------------------------- multibody (sms_train)
+#: slip forces off (stiffness > 0 is required): at standstill the slip laws' regularized
+#: alpha = atan(-vy / v_eps) is an artificial damper, which vehicles.modes leaves out too
+NO_SLIP = {"cornering_stiffness_N_per_rad": 1e-9, "longitudinal_slip_stiffness_N": 1e-9}
+
+
+@pytest.fixture(scope="module")
+def sms_one_car():
+    sc = load_scenario(EXAMPLES / "sms_straight_empty_40kmh.toml").replace(
+        **{
+            "bridge.kind": "simply_supported",
+            "bridge.spans_m": [25.0],
+            "bridge.n_modes": 2,
+            "vehicle.parameters": {"n_cars": 1, "load": "empty", **NO_SLIP},
+            "vehicle.start_m": 12.5,
+        }
+    )
+    return linearize_scenario(sc, ["vehicle_car1_body_z_m", "vehicle_car1_body_y_m"])
+
+
+def _reference_sms_modes():
+    """vehicles.modes: Drake Linearize of the plant + central-difference tyre tangents, plus
+    the prescribed-travel servo the Diagram holds (stiffness m w^2 and damping 2 zeta m w
+    along the track at the carrier's origin, vbi.systems.tyre_set.PrescribedTravel)."""
+    import dataclasses
+
+    from pydrake.multibody.tree import BodyIndex, JacobianWrtVariable
+    from pydrake.systems.framework import DiagramBuilder
+
+    from vbi.track.geometry import Alignment, Straight
+    from vehicles import modes
+    from vehicles.suspended_monorail_train import add_train
+
+    builder = DiagramBuilder()
+    train = add_train(
+        builder, Alignment([Straight(90.0)]), speed_mps=0.0, start_m=45.0, n_cars=1, load="empty"
+    )
+    diagram = builder.Build()
+    ctx = diagram.CreateDefaultContext()
+    train.set_pose_on_track(ctx)
+    train.static_equilibrium(diagram, ctx)
+    ref = modes.linearize(train, ctx)
+    travel = train.contact.travel
+    k_servo, c_servo = travel.gains
+    plant = train.plant
+    frame = plant.get_body(BodyIndex(travel.body)).body_frame()
+    world = plant.world_frame()
+    jx = plant.CalcJacobianTranslationalVelocity(
+        ref.context, JacobianWrtVariable.kV, frame, np.zeros(3), world, world
+    )[0]  # straight track along x: ds/dv of the carrier's origin
+    servo = np.outer(jx, jx)
+    ref = dataclasses.replace(ref, K=ref.K + k_servo * servo, C=ref.C + c_servo * servo)
+    table = modes.vehicle_modes(ref, kinds=train.layout.kinds, cars=train.layout.car_of)
+    return ref, table
+
+
+def test_sms_diagram_linearization_reproduces_the_mode_table(sms_one_car):
+    # The coupled Diagram (plant + TyreTrackContact + servo, rigid deck) linearized by central
+    # differences about its static equilibrium, against vehicles.modes (the plant by Drake's
+    # Linearize, the tyres' tangents separately) with the servo's spring added: the same 28
+    # modes below 25 Hz, frequencies and modal damping ratios. Measured: frequencies 4.4e-8
+    # relative, damping ratios 9.6e-8 absolute; the 39 oscillatory eigenvalues of A 4.3e-8
+    # (2026-12-16).
+    ref, table = _reference_sms_modes()
+    ours = mode_table(sms_one_car)
+    assert len(ours) == len(table) == 28
+    np.testing.assert_allclose(ours.frequency_hz, table.frequency_hz, rtol=1.5e-7)
+    np.testing.assert_allclose(ours.damping_ratio, table.damping_ratio, atol=3e-7, rtol=0)
+    assert list(ours.kind) == list(table.kind)
+    # the eigenvalues of A against those of the reference's M v' + C v + K q = 0
+    n = ref.M.shape[0]
+    minv = np.linalg.inv(ref.M)
+    a_ref = np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ ref.K, -minv @ ref.C]])
+    lam_ref = np.linalg.eigvals(a_ref)
+    lam = sms_one_car.eigenvalues()
+    osc = lam_ref[(lam_ref.imag > 0.0) & (np.abs(lam_ref) > 2 * np.pi * 0.05)]
+    rel = np.abs(osc[:, None] - lam[None, :]).min(axis=1) / np.abs(osc)
+    assert rel.max() < 1.5e-7
+
+
+def test_sms_uniform_surface_shift_moves_the_car_body_with_it(sms_one_car):
+    # A rigid, uncanted straight track shifted as a whole (all running surfaces up by r, all
+    # guide faces left by r) moves the hanging train with it: at f -> 0 the car body's
+    # vertical (lateral) displacement per unit shift is 1, summed over the inputs of that
+    # component; the other component's inputs give 0. The departure from 1 is the
+    # quasi-static term ~ (f / f_1)^2 of the lowest mode of that direction: lateral pendulum
+    # 0.306 Hz -> 1.07e-5, bounce 1.54 Hz -> 4.2e-7 at f = 1 mHz. Measured: 1.02e-5, 4.3e-7;
+    # cross terms 1.3e-10 and 3.7e-10 (2026-12-16).
+    lin = sms_one_car
+    h = lin.frequency_response(np.array([1e-3]))[0]  # (2 outputs, nt)
+    running = np.array([d == "vertical" for d in lin.directions])
+    z, y = h[0], h[1]
+    assert abs(z[running].sum() - 1.0) < 1.5e-6
+    assert abs(y[~running].sum() - 1.0) < 3e-5
+    assert abs(z[~running].sum()) < 1.5e-9 and abs(y[running].sum()) < 1.5e-9

@@ -45,6 +45,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
             "vbi.validation",
             # the coupled Diagram linearized about equilibrium, response PSDs (issue 13)
             "vbi.linearize",
+            "vbi.spectrum_files",
         ),
     ),
     (

@@ -252,6 +252,37 @@ def _cmd_vehicle_modes(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_spectrum(args: argparse.Namespace) -> int:
+    # lazy: the subcommands import drake and the package on demand (fast --help, psd)
+    from vbi.run_folder import RunFolder
+    from vbi.spectrum_files import compute_spectrum, frequency_grid, write_spectrum
+
+    path, scenario = _read_scenario(args.scenario)
+    frequency_grid(scenario, args.n_freq, args.fmax)  # bad grid: an error before anything
+    out = Path(args.out) if args.out else Path("vbi_out") / f"{scenario.name}_spectrum"
+    folder = RunFolder(out, overwrite=args.overwrite)
+    folder.open()
+    try:
+        run = compute_spectrum(
+            scenario, args.output, n_freq=args.n_freq, f_max_hz=args.fmax, deck=args.deck
+        )
+        files = write_spectrum(run, folder.path)
+        final = folder.commit()
+    except BaseException:
+        folder.discard()
+        raise
+    s = run.seconds
+    print(f"vbi: {scenario.name} ({path}): response PSD of {run.column}")
+    print(
+        f"  RMS {run.rms:.6g} {run.unit} over {run.spectrum.f_hz[0]:.4g}-"
+        f"{run.spectrum.f_hz[-1]:.4g} Hz ({run.spectrum.f_hz.size} frequencies; linearization "
+        f"{s['linearization_s']:.3g} s, PSD {s['psd_s']:.3g} s)"
+    )
+    for key, p in files.items():
+        print(f"  wrote {key}: {final / p.name}")
+    return 0
+
+
 def _cmd_loop(args: argparse.Namespace) -> int:
     # lazy: the subcommands import drake and the package on demand (fast --help, psd)
     from vbi.loop.dataset import load_dataset
@@ -368,6 +399,28 @@ def build_parser() -> argparse.ArgumentParser:
     loop.add_argument("--overwrite", action="store_true", help="replace an existing --out folder")
     loop.add_argument("--quiet", action="store_true", help="no progress lines")
     loop.set_defaults(func=_cmd_loop)
+    spec = sub.add_parser(
+        "spectrum",
+        help="response PSD of one logged column from the linearized scenario (seed 002)",
+        description="Linearize the scenario's Diagram about static equilibrium and write the "
+        "response PSD of one output column to the scenario's irregularity PSD (wheel time "
+        "lags, rail coherence): spectrum.csv, summary.json (RMS), spectrum.png.",
+    )
+    spec.add_argument("scenario", help="scenario TOML file or bundled example name")
+    spec.add_argument(
+        "--output", required=True, help="logged column, e.g. vehicle_body_z_acceleration_mps2"
+    )
+    spec.add_argument("--out", help="output folder (default vbi_out/<name>_spectrum)")
+    spec.add_argument("--n-freq", type=int, default=1000, help="frequencies (default 1000)")
+    spec.add_argument(
+        "--fmax", type=float, help="highest frequency [Hz] (default V / wavelength_min_m)"
+    )
+    spec.add_argument(
+        "--deck", choices=("rigid", "modal"), default="rigid",
+        help="rigid track (default) or the modal bridge held at vehicle.start_m",
+    )  # fmt: skip
+    spec.add_argument("--overwrite", action="store_true", help="replace a non-empty --out")
+    spec.set_defaults(func=_cmd_spectrum)
     psd = sub.add_parser("psd", help="list the track-irregularity PSD catalogue")
     psd.set_defaults(func=_cmd_psd)
     bridge = sub.add_parser(

@@ -14,8 +14,7 @@ linear parts; about ``1e-9`` relative for a Hertz contact at the default step, m
 ``Linearize`` in :func:`vehicles.modes.linearize`.
 
 :func:`frequency_response` evaluates ``H(f) = C (i w I - A)^{-1} B + D`` at many frequencies
-(through the eigen-decomposition of ``A`` when it is well conditioned, else by one batched
-solve per frequency).
+through the complex Schur form of ``A`` (valid for a defective ``A``).
 
 References
 ----------
@@ -31,6 +30,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg as sla
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = ["OutputSelection", "StateSpace", "frequency_response", "linearize_diagram"]
@@ -180,10 +180,14 @@ def frequency_response(
     c: ArrayLike,
     d: ArrayLike,
     f_hz: ArrayLike,
-    *,
-    max_condition: float = 1e8,
 ) -> NDArray[np.complex128]:
     """``H(f) = C (i 2 pi f I - A)^{-1} B + D`` at every frequency.
+
+    Through the complex Schur form ``A = U T U^H`` (``T`` upper triangular; backward stable,
+    and valid for a defective ``A``, e.g. the critically damped travel servo of a multibody
+    vehicle or repeated rigid-body eigenvalues): ``H = (C U) (s I - T)^{-1} (U^H B) + D``, one
+    triangular substitution per frequency, all frequencies at once, on the smaller side
+    (``min(p, m)`` right-hand sides): ``O(n^3)`` once, then ``O(n_f n^2 min(p, m))``.
 
     Parameters
     ----------
@@ -191,10 +195,6 @@ def frequency_response(
         State-space matrices ``(n, n)``, ``(n, m)``, ``(p, n)``, ``(p, m)``.
     f_hz : array_like (n_f,)
         Frequencies [Hz], finite and ``>= 0``.
-    max_condition : float
-        Use the eigen-decomposition ``A = V L V^{-1}`` when ``cond(V)`` is below this (a
-        diagonal solve per frequency); otherwise (defective or nearly defective ``A``, e.g.
-        repeated rigid-body eigenvalues) solve ``(i w I - A) X = B`` at each frequency.
 
     Returns
     -------
@@ -211,12 +211,20 @@ def frequency_response(
     if not consistent or d.shape != (c.shape[0], b.shape[1]):
         raise ValueError(f"inconsistent shapes: A {a.shape}, B {b.shape}, C {c.shape}, D {d.shape}")
     s = 1j * _TWO_PI * f
-    lam, vec = np.linalg.eig(a)
-    if n and np.linalg.cond(vec) < max_condition:
-        cv = c @ vec
-        vb = np.linalg.solve(vec, b)
-        g = 1.0 / (s[:, None] - lam[None, :])  # (n_f, n)
-        return np.einsum("pk,fk,km->fpm", cv, g, vb) + d[None]
-    z = s[:, None, None] * np.eye(n)[None] - a[None]
-    x = np.linalg.solve(z, np.broadcast_to(b, (f.size, *b.shape)))
-    return np.einsum("pn,fnm->fpm", c, x) + d[None]
+    if n == 0:
+        return np.broadcast_to(d.astype(complex), (f.size, *d.shape)).copy()
+    t, u = sla.schur(a, output="complex")
+    cu, ub = c @ u, u.conj().T @ b
+    diag = s[:, None] - np.diag(t)[None, :]  # (n_f, n)
+    p, m = c.shape[0], b.shape[1]
+    if p <= m:  # Y (s I - T) = C U, column by column
+        y = np.zeros((f.size, p, n), dtype=complex)
+        for k in range(n):
+            acc = cu[None, :, k] + np.einsum("fpj,j->fp", y[:, :, :k], t[:k, k])
+            y[:, :, k] = acc / diag[:, None, k]
+        return y @ ub + d[None]
+    x = np.zeros((f.size, n, m), dtype=complex)  # (s I - T) X = U^H B, row by row upwards
+    for k in range(n - 1, -1, -1):
+        acc = ub[None, k, :] + np.einsum("j,fjm->fm", t[k, k + 1 :], x[:, k + 1 :, :])
+        x[:, k, :] = acc / diag[:, k, None]
+    return cu @ x + d[None]

@@ -75,12 +75,13 @@ def test_two_axle_pitch_vanishes_and_bounce_doubles_on_the_diagram_route():
     h = lin.frequency_response(f, outs)
     s = wheel_response_psd(h, f, np.ones(f.size), lin.offsets_m, v)
     # measured: bounce 1.7e-12 from 4 |H_1|^2 (the central differences of the two axles'
-    # columns differ at round-off), pitch 2.3e-31 of one axle's |H|^2
+    # columns differ at round-off), pitch 2.6e-27 of one axle's |H|^2 (amplitudes cancel to
+    # 5e-14: round-off of the Schur substitution)
     np.testing.assert_allclose(s[:, 0], 4.0 * np.abs(h[:, 0, 0]) ** 2, rtol=5e-12)
-    assert np.all(s[:, 1] <= 1e-29 * np.abs(h[:, 1, 0]) ** 2)
+    assert np.all(s[:, 1] <= 1e-25 * np.abs(h[:, 1, 0]) ** 2)
     # and the route's own PSD (the scenario's US level 5 input) is zero there too
     spec = response_spectrum(lin, f, outs[1:])
-    assert np.all(spec.psd[:, 0] <= 1e-29 * spec.input_psd * np.abs(h[:, 1, 0]) ** 2)
+    assert np.all(spec.psd[:, 0] <= 1e-25 * spec.input_psd * np.abs(h[:, 1, 0]) ** 2)
 
 
 def test_sprung_mass_on_one_bridge_mode_has_the_two_dof_eigenvalues():

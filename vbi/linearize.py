@@ -5,7 +5,10 @@ with the irregularity under every contact as the exported input port ``"irregula
 (``r`` [m] then ``dr/dt`` [m/s] per contact) instead of a profile, finds the static equilibrium
 under gravity (:func:`vbi.equilibrium.solve_static_equilibrium`), holds the vehicle at its
 position (speed 0: fixed contact positions on the modal bridge, or no bridge with
-``deck="rigid"``) and linearizes the Diagram there by central differences
+``deck="rigid"``; a multibody vehicle instead in steady motion at the running speed, its
+static pose moving with the track frame, so that its tyres' slip laws have their running
+tangents ``c / V`` rather than the standstill regularization ``c / v_eps``; the Diagram is then
+linearized at that instant, frozen) and linearizes the Diagram there by central differences
 (:func:`vbi.frequency.state_space.linearize_diagram`): ``x' = A x + B [r; r']``,
 ``y = C x + D [r; r']`` for any logged output columns ``y``.
 
@@ -226,7 +229,13 @@ def linearize_scenario(
         )
     except StaticEquilibriumError as exc:
         raise ScenarioError(f"no static equilibrium to linearize about: {exc}") from None
-    model.motion.set_speed(context, 0.0)
+    if model.kind is not None and model.kind.multibody:
+        # steady motion at the running speed: the static pose moving with the track frame
+        # (slip angles and ratios have their tangents c / V; at rest they would be c / v_eps)
+        model.motion.set_speed(context, float(scenario.vehicle.speed_mps))
+        model.motion.start(context)
+    else:
+        model.motion.set_speed(context, 0.0)
     _check_contacts(model, context)
     ss = linearize_diagram(
         diagram, context, input_port=port, outputs=_selections(model, names), step=step
@@ -371,8 +380,8 @@ def mode_table(lin: LinearizedScenario, **kwargs) -> pd.DataFrame:
     """The mode table (:func:`vehicles.modes.vehicle_modes`) of a linearized multibody kind.
 
     ``M`` is the plant's mass matrix at the equilibrium, ``K = -M A_vq`` and ``C = -M A_vv``
-    the blocks of the linearized Diagram (everything the Diagram holds: tyres, slip forces as
-    evaluated at speed 0, the travel servo).
+    the blocks of the linearized Diagram (everything the Diagram holds: tyres, slip forces at
+    the running speed, the travel servo).
 
     Parameters
     ----------

@@ -140,8 +140,8 @@ def test_bad_scenarios_are_named(coach):
 
 
 # --------------------------------------------------------------------- multibody (sms_train)
-#: slip forces off (stiffness > 0 is required): at standstill the slip laws' regularized
-#: alpha = atan(-vy / v_eps) is an artificial damper, which vehicles.modes leaves out too
+#: slip forces off (stiffness > 0 is required), as vehicles.modes leaves them out: the Diagram
+#: is linearized in steady motion at 40 km/h, where they would add c / V damping per tyre
 NO_SLIP = {"cornering_stiffness_N_per_rad": 1e-9, "longitudinal_slip_stiffness_N": 1e-9}
 
 
@@ -197,7 +197,8 @@ def _reference_sms_modes():
 
 def test_sms_diagram_linearization_reproduces_the_mode_table(sms_one_car):
     # The coupled Diagram (plant + TyreTrackContact + servo, rigid deck) linearized by central
-    # differences about its static equilibrium, against vehicles.modes (the plant by Drake's
+    # differences about its static pose (in steady motion at 40 km/h: no gyroscopic or servo
+    # term changes on a straight track), against vehicles.modes (the plant by Drake's
     # Linearize, the tyres' tangents separately) with the servo's spring added: the same 28
     # modes below 25 Hz, frequencies and modal damping ratios. Measured: frequencies 4.4e-8
     # relative, damping ratios 9.6e-8 absolute; the 39 oscillatory eigenvalues of A 4.3e-8
@@ -234,3 +235,30 @@ def test_sms_uniform_surface_shift_moves_the_car_body_with_it(sms_one_car):
     assert abs(z[running].sum() - 1.0) < 1.5e-6
     assert abs(y[~running].sum() - 1.0) < 3e-5
     assert abs(z[~running].sum()) < 1.5e-9 and abs(y[running].sum()) < 1.5e-9
+
+
+def test_sms_slip_damping_is_cornering_stiffness_over_speed(sms_one_car):
+    # In steady motion at V the lateral slip angle of a driving tyre is alpha = -v_y / V, so
+    # the FIALA force -c_y alpha is a damper c_y / V: on a bogie's lateral velocity the four
+    # driving tyres give 4 c_y / V, on its yaw rate 4 c_y L_t^2 / V (L_t the half wheelbase;
+    # free rolling: no longitudinal slip, so no c_x y^2 / V term). The difference of the
+    # Diagram's damping with and without slip, against that. Measured: 3.8e-8 relative.
+    from vehicles.suspended_monorail_params import SMSParameters
+
+    p = SMSParameters()
+    sc = sms_one_car.scenario.replace(**{"vehicle.parameters": {"n_cars": 1, "load": "empty"}})
+    lin = linearize_scenario(sc, ["vehicle_car1_body_z_m"])
+    plant = lin.model.vehicle_model.plant
+    nq = plant.num_positions()
+    ctx = plant.CreateDefaultContext()
+    plant.SetPositionsAndVelocities(ctx, lin.state_space.x0)
+    m = plant.CalcMassMatrix(ctx)
+    d_c = -m @ (lin.state_space.a[nq:, nq:] - sms_one_car.state_space.a[nq:, nq:])
+    names = plant.GetVelocityNames(False)
+    v = sc.vehicle.speed_mps
+    cy, lt = p.cornering_stiffness_N_per_rad, p.driving_half_wheelbase_m
+    for bogie in ("front", "rear"):
+        y = names.index(f"car1_{bogie}_bogie_y_v")
+        yaw = names.index(f"car1_{bogie}_bogie_yaw_w")
+        assert d_c[y, y] == pytest.approx(4 * cy / v, rel=1.2e-7)
+        assert d_c[yaw, yaw] == pytest.approx(4 * cy * lt**2 / v, rel=1.2e-7)

@@ -262,3 +262,54 @@ def test_sms_slip_damping_is_cornering_stiffness_over_speed(sms_one_car):
         yaw = names.index(f"car1_{bogie}_bogie_yaw_w")
         assert d_c[y, y] == pytest.approx(4 * cy / v, rel=1.2e-7)
         assert d_c[yaw, yaw] == pytest.approx(4 * cy * lt**2 / v, rel=1.2e-7)
+
+
+def test_sms_input_port_equals_the_profile_inside_the_contact(sms_one_car, tmp_path):
+    # The 3D irregularity input enters as a deck motion at each tyre; the scenario's profile
+    # shifts the running surfaces inside TyreTrackContact. A constant raise delta of the left
+    # running surface (the right one level) by both routes: the static equilibrium with the
+    # profile minus the smooth one, against delta times the static gain H(0) summed over the
+    # left running-surface inputs. Car body: vertical delta / 2 (symmetric bogies), lateral
+    # 1.6 delta (the hanging car sways under the cross level). Measured at delta = 25 um:
+    # vertical 4.9e-5 relative (the IWTCM law's curvature: 2.0e-4 at 100 um, i.e. ~ delta),
+    # lateral 3.7e-10 (2026-12-16).
+    import pandas as pd
+
+    from vbi.diagram import build_coupled_model
+    from vbi.equilibrium import solve_static_equilibrium
+
+    delta = 2.5e-5
+    s = np.linspace(-100.0, 200.0, 3001)
+    for name, z in (("left.csv", delta), ("right.csv", 0.0)):
+        pd.DataFrame({"distance_m": s, "elevation_m": np.full(s.size, z)}).to_csv(
+            tmp_path / name, index=False
+        )
+    outs = list(sms_one_car.output_names)  # car body z, y [m]
+    h0 = sms_one_car.frequency_response(np.array([0.0]))[0].real
+    left = (np.asarray(sms_one_car.directions) == "vertical") & (sms_one_car.sides == 0)
+    predicted = delta * h0[:, left].sum(axis=1)
+
+    def static(sc):
+        model = build_coupled_model(sc, rigid_deck=True)
+        ctx = model.diagram.CreateDefaultContext()
+        solve_static_equilibrium(model.diagram, ctx, motion=model.motion)
+        values = []
+        for o in outs:
+            item = next(i for i in model.logged.values() if o in i.columns)
+            out = item.port.Eval(item.port.get_system().GetMyContextFromRoot(ctx))
+            values.append(out[item.columns.index(o)])
+        return np.array(values)
+
+    base = sms_one_car.scenario
+    profile = base.replace(
+        **{
+            "irregularity.kind": "measured",
+            "irregularity.file": str(tmp_path / "left.csv"),
+            "irregularity.file_right": str(tmp_path / "right.csv"),
+            "irregularity.lateral_psd": "",
+        }
+    )
+    moved = static(profile) - static(base.replace(**{"irregularity.kind": "none"}))
+    assert predicted[0] == pytest.approx(delta / 2, rel=1e-8)
+    assert moved[0] == pytest.approx(predicted[0], rel=1.5e-4)
+    assert moved[1] == pytest.approx(predicted[1], rel=1.5e-9)

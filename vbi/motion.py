@@ -62,10 +62,15 @@ class LinearVehicleMotion:
         The contact law (for the rigid-ground initial guess).
     gravity_mps2 : float
         Gravitational acceleration [m/s^2].
+    start_irregularity : array_like (nc,), optional
+        Irregularity under each contact at the start [m] (for :meth:`initial_guess`).
     """
 
-    def __init__(self, vehicle, law, gravity_mps2: float) -> None:
+    def __init__(self, vehicle, law, gravity_mps2: float, start_irregularity=None) -> None:
         self.vehicle, self.law, self.g = vehicle, law, gravity_mps2
+        self.start_irregularity = (
+            None if start_irregularity is None else np.asarray(start_irregularity, dtype=float)
+        )
 
     def speed(self, root_context) -> float:
         return self.vehicle.speed(self.vehicle.GetMyContextFromRoot(root_context))
@@ -75,14 +80,21 @@ class LinearVehicleMotion:
 
     def initial_guess(self, root_context) -> None:
         """Static position on rigid ground: each contact replaced by its secant stiffness at an
-        equal share of the weight, ``(K + T^T k T) u = -g M r``."""
+        equal share of the weight, ``(K + T^T k T) u = -g M e + T^T k r_c`` (``e`` the vertical
+        DOFs, ``r_c`` the ``start_irregularity`` under the contacts, 0 if not given). With
+        ``r_c`` the guess has every wheel loaded even where the irregularity under the wheels
+        differs by far more than the static deflection (a Hertz contact: 0.07 mm against
+        centimetres of long-wave profile)."""
         vm = self.vehicle.model
         share = max(vm.total_mass_kg * self.g / vm.n_contacts, 1.0)
         d = self.law.static_deflection(np.full(vm.n_contacts, share))
         k = share / np.maximum(d, 1e-12)
         t = vm.contact_map
         lhs = vm.stiffness + t.T @ (k[:, None] * t)
-        u = np.linalg.solve(lhs, -self.g * vm.mass @ vm.vertical_dofs)
+        rhs = -self.g * vm.mass @ vm.vertical_dofs
+        if self.start_irregularity is not None:
+            rhs = rhs + t.T @ (k * self.start_irregularity)
+        u = np.linalg.solve(lhs, rhs)
         sub = self.vehicle.GetMyMutableContextFromRoot(root_context)
         state = sub.get_mutable_continuous_state()
         q = state.get_generalized_position().CopyToVector()

@@ -208,6 +208,7 @@ def _build_linear(builder: DiagramBuilder, setup: VehicleSetup) -> VehicleHandle
     sides = getattr(model, "contact_sides", None)
     if _COMPOSED.get() or setup.modal is None or setup.irregularity_input:
         return _build_linear_composed(builder, setup, law, profile)
+    r0 = _start_irregularity(profile, model, v_cfg.start_m, sides)
     vbi = builder.AddNamedSystem(
         "vbi",
         VerticalVbi(
@@ -230,10 +231,19 @@ def _build_linear(builder: DiagramBuilder, setup: VehicleSetup) -> VehicleHandle
         deck_kinematics=None,
         interface="vertical",
         logged=_linear_logged(vbi, vbi, model, profile),
-        motion=LinearVehicleMotion(vbi, law, setup.gravity_mps2),
+        motion=LinearVehicleMotion(vbi, law, setup.gravity_mps2, r0),
         model=model,
         bridge=vbi,
     )
+
+
+def _start_irregularity(profile, model: LinearVehicleModel, start_m: float, sides) -> np.ndarray:
+    """Irregularity [m] under each contact at the start (the Newton start of the motion)."""
+    if profile is None:
+        return np.zeros(model.n_contacts)
+    s0 = start_m - model.contact_offsets_m.astype(float)
+    side = np.zeros(model.n_contacts, dtype=int) if sides is None else np.asarray(sides, int)
+    return np.asarray(profile.vertical(s0, side)[0], dtype=float)
 
 
 def _build_linear_composed(
@@ -268,7 +278,14 @@ def _build_linear_composed(
         deck_kinematics=contact.deck_kinematics_port,
         interface="vertical",
         logged=_linear_logged(vehicle, contact, model, profile),
-        motion=LinearVehicleMotion(vehicle, law, setup.gravity_mps2),
+        motion=LinearVehicleMotion(
+            vehicle,
+            law,
+            setup.gravity_mps2,
+            _start_irregularity(
+                profile, model, v_cfg.start_m, getattr(model, "contact_sides", None)
+            ),
+        ),
         model=model,
         irregularity_input=contact.irregularity_input_port,
     )

@@ -156,3 +156,22 @@ def test_rigid_model_response_is_below_the_measurement(vertical, lateral):
 def test_first_vertical_peak_is_below_the_measurement(vertical):
     psd, _ = vertical
     assert np.interp(0.976, F_HZ, psd) < 1.494
+
+
+def test_coach_example_starts_in_static_equilibrium_on_its_irregular_track():
+    # Under the example's FRA 4 profile the eight wheels stand on -15 to +22 mm while a Hertz
+    # contact deflects 0.07 mm: Newton now starts from the rigid-ground guess with the
+    # irregularity under the wheels (vbi.motion.LinearVehicleMotion), and converges (before:
+    # "residual acceleration -46 m/s^2" with wheels lifted off). At equilibrium the wheel
+    # loads carry the weight: measured 7e-14 relative.
+    from vbi.diagram import build_coupled_model
+    from vbi.simulate import static_equilibrium
+
+    model = build_coupled_model(load_scenario(EXAMPLES / "coach_seed002_45kmh.toml"))
+    ctx = model.diagram.CreateDefaultContext()
+    static_equilibrium(model, ctx)
+    c = model.contact
+    forces = c.wheel_forces_port.Eval(c.GetMyContextFromRoot(ctx))
+    weight = model.vehicle_model.total_mass_kg * model.scenario.simulation.gravity_mps2
+    assert np.all(forces > 0.0)
+    assert forces.sum() == pytest.approx(weight, rel=1e-9)

@@ -313,3 +313,20 @@ def test_sms_input_port_equals_the_profile_inside_the_contact(sms_one_car, tmp_p
     assert predicted[0] == pytest.approx(delta / 2, rel=1e-8)
     assert moved[0] == pytest.approx(predicted[0], rel=1.5e-4)
     assert moved[1] == pytest.approx(predicted[1], rel=1.5e-9)
+
+
+def test_a_canted_track_is_refused_for_the_3d_input():
+    # The surface shift enters as a deck motion along Z and n; on a canted track the contact
+    # shifts along u_c and n_c instead (cos 0.05 = 0.9988): refused rather than approximated.
+    from vbi.scenario import scenario_from_dict
+
+    canted = [{"type": "straight", "length_m": 110.0, "cant_rad": 0.05}]
+    sc = scenario_from_dict(
+        {
+            "bridge": {"spans_m": [30.0], "n_modes": 4},
+            "vehicle": {"kind": "bogie_3d", "speed_kmh": 30.0, "start_m": 15.0},
+            "track": {"segments": canted},
+        }
+    )
+    with pytest.raises(ScenarioError, match="canted near the vehicle"):
+        linearize_scenario(sc)

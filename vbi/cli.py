@@ -254,6 +254,10 @@ def _cmd_vehicle_modes(args: argparse.Namespace) -> int:
 
 def _cmd_spectrum(args: argparse.Namespace) -> int:
     # lazy: the subcommands import drake and the package on demand (fast --help, psd)
+    # Small dense matrices (a Schur form of n <= a few hundred): OpenBLAS threads only add
+    # contention, badly on a loaded machine (160 states: 10 s threaded, 0.1 s on one thread,
+    # measured 2026-12-16). Read once when numpy loads; no effect if it is loaded already.
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     from vbi.run_folder import RunFolder
     from vbi.spectrum_files import compute_spectrum, frequency_grid, write_spectrum
 

@@ -187,7 +187,9 @@ def write_spectrum(run: SpectrumRun, folder: str | Path) -> dict[str, Path]:
         ax.set_ylim(max(positive.min(), positive.max() * 1e-8), positive.max() * 3.0)
     ax.set_title(
         f"{run.scenario.name}: {run.column}\nRMS {run.rms:.4g} {unit}, "
-        f"{run.scenario.vehicle.speed_mps * 3.6:.4g} km/h, {cfg.psd}, deck {run.deck}",
+        f"{run.scenario.vehicle.speed_mps * 3.6:.4g} km/h, {cfg.psd}"
+        + (f" + {cfg.lateral_psd}" if cfg.lateral_psd else "")
+        + f", deck {run.deck}",
         fontsize=10,
         loc="left",
     )

@@ -4,7 +4,8 @@
 evaluates the response PSD of one logged column to the scenario's irregularity PSD on a
 geometric frequency grid; :func:`write_spectrum` writes ``spectrum.csv`` (``frequency_hz`` and
 ``psd``, the PSD in the column's unit squared per Hz), ``summary.json`` (RMS, band, unit, speed,
-linearization) and ``spectrum.png`` (log axes, units on the labels).
+linearization; for a vertical or lateral acceleration Sperling's ``Wz`` and the ISO 2631-1
+weighted RMS, :mod:`vbi.frequency.ride`) and ``spectrum.png`` (log axes, units on the labels).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from vbi.config import ScenarioError  # noqa: E402
+from vbi.frequency.ride import iso2631_weighted_rms, sperling_index  # noqa: E402
 from vbi.frequency.spectra import rms_from_psd  # noqa: E402
 from vbi.linearize import Spectrum, linearize_scenario, response_spectrum  # noqa: E402
 from vbi.scenario import Scenario  # noqa: E402
@@ -48,6 +50,32 @@ def column_unit(column: str) -> str:
         if column.endswith(suffix):
             return unit
     return "-"
+
+
+def ride_direction(column: str) -> str | None:
+    """``"vertical"`` or ``"lateral"`` for a translational acceleration column [m/s^2] whose
+    name says its direction (``_z_`` / ``vertical``, ``_y_`` / ``lateral``); else ``None``."""
+    if not column.endswith("_acceleration_mps2"):
+        return None
+    if "lateral" in column or "_y_" in column:
+        return "lateral"
+    if "vertical" in column or "_z_" in column:
+        return "vertical"
+    return None
+
+
+def ride_indices(f_hz: np.ndarray, psd: np.ndarray, direction: str) -> dict[str, object]:
+    """Sperling's ``Wz`` (0.5-30 Hz, clipped to the grid) and the ISO 2631-1 weighted RMS
+    (``Wk`` vertical, ``Wd`` lateral) of an acceleration PSD [(m/s^2)^2/Hz]."""
+    band = (max(0.5, float(f_hz[0])), min(30.0, float(f_hz[-1])))
+    weighting = "Wk" if direction == "vertical" else "Wd"
+    return {
+        "ride_direction": direction,
+        "sperling_wz": float(sperling_index(f_hz, psd, direction, f_min=band[0], f_max=band[1])),
+        "sperling_band_hz": list(band),
+        "iso2631_weighting": weighting,
+        "iso2631_weighted_rms_mps2": float(iso2631_weighted_rms(f_hz, psd, weighting)),
+    }
 
 
 def _squared(unit: str) -> str:
@@ -175,6 +203,9 @@ def write_spectrum(run: SpectrumRun, folder: str | Path) -> dict[str, Path]:
         "response PSD with wheel time lags (seed 002 eq 5)",
         **run.seconds,
     }
+    direction = ride_direction(run.column)
+    if direction is not None:
+        summary.update(ride_indices(spec.f_hz, spec.psd[:, 0], direction))
     js = folder / "summary.json"
     js.write_text(json.dumps(summary, indent=2) + "\n")
     fig, ax = plt.subplots(figsize=(8, 4.5))

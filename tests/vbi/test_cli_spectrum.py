@@ -8,6 +8,7 @@ import pytest
 
 from vbi.cli import main
 from vbi.frequency.linear_system import frequency_response, rigid_track_model
+from vbi.frequency.ride import iso2631_weighted_rms, sperling_index
 from vbi.frequency.spectra import rms_from_psd, temporal_psd, wheel_response_psd
 from vehicles.coach_seed002 import SPEED_MPS, CoachParameters, coach_seed002_vertical
 
@@ -39,6 +40,11 @@ def test_spectrum_writes_the_psd_of_the_matrix_route(tmp_path, capsys):
     assert summary["rms"] == pytest.approx(rms, rel=1e-8)  # the CSV's 9 digits
     assert summary["unit"] == "m/s^2"
     assert summary["psd_unit"] == "(m/s^2)^2/Hz"
+    # ride indices of the same table (vbi.frequency.ride; their weights are tested there)
+    wz = float(sperling_index(f, table.psd.to_numpy(), "vertical", f_min=0.5, f_max=f[-1]))
+    assert summary["sperling_wz"] == pytest.approx(wz, rel=1e-8)
+    a_w = float(iso2631_weighted_rms(f, table.psd.to_numpy(), "Wk"))
+    assert summary["iso2631_weighted_rms_mps2"] == pytest.approx(a_w, rel=1e-8)
     assert "RMS" in capsys.readouterr().out
 
 

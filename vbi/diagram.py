@@ -222,7 +222,12 @@ def _surface_shift_input(builder: DiagramBuilder, handles: VehicleHandles, align
     Adder
         Its input 0 takes the bridge's deck kinematics (or zeros); its output feeds the vehicle.
     """
-    tyres = handles.contact.tyres
+    tyres = getattr(handles.contact, "tyres", None)
+    if tyres is None:
+        raise ScenarioError(
+            f"vehicle.kind = {v_cfg.kind!r}: its contact lists no tyres and surfaces, so the "
+            "irregularity input cannot be placed on its deck kinematics"
+        )
     nt = tyres.n
     s_grid = np.linspace(v_cfg.start_m - 200.0, v_cfg.start_m + 200.0, 801)
     if alignment is not None and np.any(np.abs(alignment.cant(s_grid)) > 1e-12):

@@ -45,6 +45,9 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
             "vbi.validation",
             "vbi.diagram_graph",
             "vbi.backcalc_scenario",
+            # the coupled Diagram linearized about equilibrium, response PSDs (issue 13)
+            "vbi.linearize",
+            "vbi.spectrum_files",
         ),
     ),
     (

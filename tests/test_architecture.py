@@ -43,6 +43,11 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
             "vbi.overrides",
             "vbi.state_info",
             "vbi.validation",
+            "vbi.diagram_graph",
+            "vbi.backcalc_scenario",
+            # the coupled Diagram linearized about equilibrium, response PSDs (issue 13)
+            "vbi.linearize",
+            "vbi.spectrum_files",
         ),
     ),
     (

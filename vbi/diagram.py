@@ -12,16 +12,22 @@ modal bridge and wires them::
 A 3D vehicle on a bridge with vertical modes only is joined through two constant gains
 (vertical rows of the deck loads in, vertical deck kinematics out). Every logged quantity is an
 output port with named columns (units in the names), listed in :attr:`CoupledModel.logged`.
+
+For the linearization (:mod:`vbi.linearize`) two options of :func:`build_coupled_model`:
+``irregularity_input=True`` replaces the track irregularity inside the contact system by an
+exported input port ``"irregularity"`` (``r`` [m] then ``dr/dt`` [m/s] under each contact),
+and ``rigid_deck=True`` leaves the bridge out (the deck kinematics held at zero: the vehicle
+on a rigid track).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput, MatrixGain
+from pydrake.systems.primitives import Adder, ConstantVectorSource, LogVectorOutput, MatrixGain
 
 from bridges.modal_model import ModalModel
 from vbi import kinds
@@ -30,6 +36,7 @@ from vbi.motion import FixedLoadsMotion, VehicleMotion
 from vbi.scenario import Scenario
 from vbi.scenario_parts import build_alignment, build_irregularity, build_modal_model
 from vbi.systems.modal_bridge import ModalBridge
+from vbi.systems.tyre_set import RUNNING
 from vbi.systems.vehicle_kind import LoggedPort, VehicleHandles, VehicleKind, VehicleSetup
 
 __all__ = ["CoupledModel", "LoggedPort", "build_coupled_model"]
@@ -43,9 +50,9 @@ class CoupledModel:
     ----------
     scenario : Scenario
     diagram : Diagram
-    bridge : ModalBridge or VerticalVbi
+    bridge : ModalBridge or VerticalVbi or None
         The bridge system (for the linear kinds the fused vehicle-contact-bridge system,
-        which is also ``vehicle`` and ``contact``).
+        which is also ``vehicle`` and ``contact``); ``None`` with ``rigid_deck``.
     vehicle : System
         The vehicle system (a LinearVehicle, MovingLoads or the MultibodyPlant).
     contact : System or None
@@ -90,8 +97,26 @@ class CoupledModel:
         return names
 
 
-def build_coupled_model(scenario: Scenario) -> CoupledModel:
+def build_coupled_model(
+    scenario: Scenario, *, irregularity_input: bool = False, rigid_deck: bool = False
+) -> CoupledModel:
     """Build the coupled Diagram of ``scenario``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario.
+    irregularity_input : bool
+        Export the contact's irregularity input as the Diagram input port ``"irregularity"``
+        (2 nc: ``r`` [m] then ``dr/dt`` [m/s] per contact) instead of the scenario's profile
+        (the track is smooth but for that input).
+    rigid_deck : bool
+        No bridge: the deck kinematics at the contacts are held at zero.
+
+    Raises
+    ------
+    ScenarioError
+        ``irregularity_input`` for a vehicle kind whose contact has no such port.
 
     Returns
     -------
@@ -115,7 +140,7 @@ def build_coupled_model(scenario: Scenario) -> CoupledModel:
                 f"({modal.length_m} m): give simulation.duration_s or a smaller start"
             )
     profile = None
-    if "irregularity" in kind.scenario_keys:
+    if "irregularity" in kind.scenario_keys and not irregularity_input:
         profile = build_irregularity(
             scenario.irregularity,
             scenario.base_dir,
@@ -130,11 +155,37 @@ def build_coupled_model(scenario: Scenario) -> CoupledModel:
         gravity_mps2=sim.gravity_mps2,
         irregularity=profile,
         alignment=build_alignment(scenario) if kind.needs_alignment else None,
-        modal=modal,
+        modal=None if rigid_deck else modal,
+        irregularity_input=irregularity_input,
     )
     handles = kind.build(builder, setup)
-    bridge = handles.bridge if handles.bridge is not None else _add_bridge(builder, modal, handles)
-    logged = {**_bridge_logged(bridge), **handles.logged}
+    surface_shift = None
+    if irregularity_input:
+        if handles.irregularity_input is not None:
+            builder.ExportInput(handles.irregularity_input, "irregularity")
+        elif handles.interface == "3d" and handles.deck_kinematics is not None:
+            surface_shift = _surface_shift_input(builder, handles, setup.alignment, v_cfg)
+        else:
+            raise ScenarioError(
+                f"vehicle.kind = {v_cfg.kind!r} takes no irregularity input: the "
+                "linearization with irregularity inputs supports the linear vehicle kinds and "
+                "the 3D (tyre) kinds"
+            )
+    deck_in = handles.deck_kinematics
+    if surface_shift is not None:
+        deck_in = surface_shift.get_input_port(0)  # the bridge's (or rigid deck's) share
+    if rigid_deck:
+        bridge = None
+        if deck_in is not None:
+            zero = np.zeros(deck_in.size())
+            src = builder.AddNamedSystem("rigid_deck", ConstantVectorSource(zero))
+            builder.Connect(src.get_output_port(), deck_in)
+        logged = dict(handles.logged)
+    else:
+        bridge = handles.bridge
+        if bridge is None:
+            bridge = _add_bridge(builder, modal, replace(handles, deck_kinematics=deck_in))
+        logged = {**_bridge_logged(bridge), **handles.logged}
     for item in logged.values():
         item.sink = LogVectorOutput(item.port, builder, 1.0 / sim.output_rate_hz)
     diagram = builder.Build()
@@ -153,6 +204,48 @@ def build_coupled_model(scenario: Scenario) -> CoupledModel:
         motion=handles.motion,
         kind=kind,
     )
+
+
+def _surface_shift_input(builder: DiagramBuilder, handles: VehicleHandles, alignment, v_cfg):
+    """The irregularity of a 3D (tyre) kind as the exported input ``"irregularity"``.
+
+    Input ``[r (nt), r' (nt)]``: the shift of each tyre's surface, along the vertical for a
+    running surface and along the lateral (left positive) for a side face, and its rate. A shift
+    of the surface is a deck motion at that tyre (:mod:`vbi.systems.tyre_contact`: a running
+    surface follows ``w_v Z``, a side face ``w_l n``), so the input is added to the deck
+    kinematics: ``deck = bridge (or 0) + G [r; r']``. The contact shifts its surfaces along the
+    canted ``u_c`` and ``n_c``, equal to ``Z`` and ``n`` on an uncanted track; a canted track is
+    refused.
+
+    Returns
+    -------
+    Adder
+        Its input 0 takes the bridge's deck kinematics (or zeros); its output feeds the vehicle.
+    """
+    tyres = getattr(handles.contact, "tyres", None)
+    if tyres is None:
+        raise ScenarioError(
+            f"vehicle.kind = {v_cfg.kind!r}: its contact lists no tyres and surfaces, so the "
+            "irregularity input cannot be placed on its deck kinematics"
+        )
+    nt = tyres.n
+    s_grid = np.linspace(v_cfg.start_m - 200.0, v_cfg.start_m + 200.0, 801)
+    if alignment is not None and np.any(np.abs(alignment.cant(s_grid)) > 1e-12):
+        raise ScenarioError(
+            "the track is canted near the vehicle: the 3D irregularity input (a deck motion "
+            "along the vertical and the horizontal normal) needs an uncanted track there"
+        )
+    gain = np.zeros((6 * nt, 2 * nt))
+    idx = np.arange(nt)
+    row = np.where(tyres.surface == RUNNING, 0, 1) * nt + idx  # w_v or w_l block
+    gain[row, idx] = 1.0
+    gain[3 * nt + row, nt + idx] = 1.0
+    shift = builder.AddNamedSystem("irregularity_to_deck", MatrixGain(gain))
+    add = builder.AddNamedSystem("deck_plus_irregularity", Adder(2, 6 * nt))
+    builder.ExportInput(shift.get_input_port(), "irregularity")
+    builder.Connect(shift.get_output_port(), add.get_input_port(1))
+    builder.Connect(add.get_output_port(), handles.deck_kinematics)
+    return add
 
 
 def _add_bridge(builder: DiagramBuilder, modal: ModalModel, v: VehicleHandles) -> ModalBridge:

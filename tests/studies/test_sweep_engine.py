@@ -120,25 +120,24 @@ def test_a_damaged_case_file_is_recomputed(tmp_path, counted, damage, write_stud
 
 
 def test_failed_cases_are_recorded_and_the_others_finish(tmp_path, counted, write_study):
-    # explicit RK3 at 1 ms with 20 modes: mode 18 (1326 Hz, 2 pi f dt = 8.3) lies outside
-    # RK3's stability interval (|lambda dt| <= 2.51 on the imaginary axis; Hairer & Wanner,
-    # Solving ODEs II, sec. IV.2), so that case diverges; 0.1 ms (0.83) is stable. A start
-    # past the bridge end fails the run check (vbi.validation) and is never simulated.
-    params = '"simulation.time_step_s" = [1e-3, 1e-4]\n"vehicle.start_m" = [0.0, 30.0]'
-    fixed = '"simulation.integrator" = "runge_kutta3"\n"bridge.n_modes" = 20\n'
-    study = load_study(write_study(tmp_path, params, fixed=fixed + '"simulation.duration_s" = 0.2'))
+    # A limit of 1e-6 on every state (simulation.divergence_limit) is passed by the deck's
+    # modal velocities in the first steps: the run stops with SimulationDiverged, naming the
+    # state, while it runs. A start past the bridge end fails the run check (vbi.validation)
+    # and is never simulated. The fourth case (limit 1e6, start 0) runs.
+    params = '"simulation.divergence_limit" = [1e-6, 1e6]\n"vehicle.start_m" = [0.0, 30.0]'
+    study = load_study(write_study(tmp_path, params))
     out = tmp_path / "out"
     table = run_study(study, out, quiet=True)
     assert list(table.status) == ["done" if i == 2 else "failed" for i in range(4)]
     assert list(table.error_type) == ["SimulationDiverged", "ScenarioError", "", "ScenarioError"]
-    assert "bridge mode 18" in table.error[0] and "vehicle.start_m" in table.error[1]
+    assert "divergence_limit = 1e-06" in table.error[0] and "vehicle.start_m" in table.error[1]
     assert table[DISP].isna().tolist() == [True, True, False, True]
     assert len(counted) == 2  # the two invalid cases were not simulated
     counted.clear()
     run_study(study, out, quiet=True)
     assert counted == []  # failed cases are kept as they are
     retried = run_study(study, out, quiet=True, retry_failed=True)
-    assert len(counted) == 1 and counted[0].simulation.time_step_s == 1e-3
+    assert len(counted) == 1 and counted[0].simulation.divergence_limit == 1e-6
     assert list(retried.status) == list(table.status)
 
 

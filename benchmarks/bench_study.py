@@ -1,10 +1,11 @@
 """Benchmark of the sweep engine (issue 12): speed-up of a 16-case study on 2 workers against
 serial, and the engine's overhead per case against calling simulate directly.
 
-- Speed-up: the bundled moving_force beam with its 100 modes (radau3 at 1 ms) crossed at 45,
-  54, 63 and 72 km/h (2.0 to 1.25 s simulated, about 4 to 7 s of wall time per case on an idle
-  core) x 4 bridge damping ratios: 16 cases, long enough that the start of the workers does
-  not dominate. Serial, then a process pool of 2 workers (and a Dask LocalCluster of 2
+- Speed-up: the bundled moving_force beam with its 100 modes (radau3 at 1 ms) crossed at 36,
+  45, 54 and 63 km/h (2.5 to 1.43 s simulated, about 2 to 4 s of wall time per case on an
+  idle core) x 4 bridge damping ratios: 16 cases, long enough that the start of the workers
+  does not dominate. The start-up alone (workers importing Drake, the cluster) is measured
+  on 2 cases of 0.1 s. Serial, then a process pool of 2 workers (and a Dask LocalCluster of 2
   workers with ``--dask``), each into a fresh folder; the tables must be equal. Target: at
   least 1.8x on 2 cores.
 - Overhead: 16 short cases (5 modes, 0.2 s simulated, about 0.1 s each) through the serial
@@ -34,7 +35,7 @@ from vbi.simulate import simulate
 SPEED = {
     "scenario": "moving_force",
     "parameters": {
-        "vehicle.speed_kmh": [45.0, 54.0, 63.0, 72.0],
+        "vehicle.speed_kmh": [36.0, 45.0, 54.0, 63.0],
         "bridge.damping_ratio": [0.0, 0.01, 0.02, 0.05],
     },
     "outputs": {
@@ -43,6 +44,12 @@ SPEED = {
             "bridge_midspan_max_abs_acceleration_mps2",
         ]
     },
+}
+TINY = {
+    "scenario": "moving_force",
+    "set": {"bridge.n_modes": 5, "simulation.duration_s": 0.1},
+    "parameters": {"vehicle.speed_kmh": [40.0, 50.0]},
+    "outputs": {"summary": ["bridge_midspan_min_displacement_m"]},
 }
 SHORT = {
     "scenario": "moving_force",
@@ -81,17 +88,27 @@ def main() -> None:
             f"16 cases, serial: {serial_s:.1f} s (case {per_case.min():.1f} .. "
             f"{per_case.max():.1f} s)"
         )
+        tiny = study_from_dict(TINY, source="tiny")
+        start_p, _ = _timed(tiny, tmp / "tiny_proc", backend="processes", workers=2)
+        print(f"start-up: process pool of 2 with 2 cases of 0.1 s: {start_p:.1f} s")
+        if args.dask:
+            start_d, _ = _timed(tiny, tmp / "tiny_dask", backend="dask", workers=2)
+            print(f"start-up: Dask LocalCluster(2) with 2 cases of 0.1 s: {start_d:.1f} s")
         proc_s, proc = _timed(study, tmp / "proc", backend="processes", workers=2)
         assert _numeric(proc).equals(_numeric(serial)), "process pool table differs"
         print(
             f"16 cases, process pool of 2: {proc_s:.1f} s, speed-up {serial_s / proc_s:.2f}x "
-            f"(target >= 1.8x: {'met' if serial_s / proc_s >= 1.8 else 'not met'})"
+            f"(target >= 1.8x: {'met' if serial_s / proc_s >= 1.8 else 'not met'}); mean "
+            f"case {proc.wall_time_s.mean():.2f} s against {serial.wall_time_s.mean():.2f} s "
+            "serial (a longer case: the cores are shared)"
         )
         if args.dask:
             dask_s, dask = _timed(study, tmp / "dask", backend="dask", workers=2)
             assert _numeric(dask).equals(_numeric(serial)), "Dask table differs"
-            print(f"16 cases, Dask LocalCluster(2): {dask_s:.1f} s, speed-up "
-                  f"{serial_s / dask_s:.2f}x")  # fmt: skip
+            print(
+                f"16 cases, Dask LocalCluster(2): {dask_s:.1f} s, speed-up "
+                f"{serial_s / dask_s:.2f}x; mean case {dask.wall_time_s.mean():.2f} s"
+            )
 
         short = study_from_dict(SHORT, source="short")
         scenarios = [c.scenario for c in resolve_cases(short)]

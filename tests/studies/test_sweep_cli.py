@@ -90,18 +90,22 @@ def _files(folder: Path) -> dict[str, tuple[int, bytes]]:
 
 
 @pytest.mark.slow  # two starts of the command (Drake imported twice): about 20 s
-def test_sigkill_in_the_middle_and_restart(tmp_path, write_study):
+@pytest.mark.parametrize("workers", ["1", "2"])
+def test_sigkill_in_the_middle_and_restart(tmp_path, write_study, workers):
     # six cases of 1 s simulated (about 0.4 s of wall time each), run by the real command
     path = write_study(tmp_path, '"vehicle.speed_kmh" = [20.0, 25.0, 30.0, 35.0, 40.0, 45.0]',
                        duration=1.0)  # fmt: skip
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "vbi.cli", "study", "run", str(path), "--out", str(out), "--quiet"]
+    cmd += ["--workers", workers]  # 2: the pool's workers die with the killed command
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, start_new_session=True
+    )
     deadline = time.monotonic() + 60
     while len(list(cases_dir(out).glob("*.json"))) < 2 and time.monotonic() < deadline:
         time.sleep(0.02)
-    proc.send_signal(signal.SIGKILL)  # no clean-up of any kind
+    os.killpg(proc.pid, signal.SIGKILL)  # the command and its workers: no clean-up of any kind
     proc.wait()
     finished = _files(cases_dir(out))
     assert 2 <= len(finished) < 6, "the kill came too late to test a resume"

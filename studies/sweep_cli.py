@@ -5,7 +5,7 @@
     vbi study run STUDY.toml [--workers N [--dask] | --scheduler ADDRESS] [--out DIR]
                   [--retry-failed] [--quiet]
     vbi study status DIR
-    vbi study plot DIR
+    vbi study plot DIR [--normalized]
 
 ``run`` computes every case not yet in ``DIR`` (default ``vbi_out/study_<name>``): serially,
 in ``N`` local processes (``--workers N``), on a Dask LocalCluster of ``N`` workers
@@ -59,6 +59,11 @@ def add_study_parser(sub) -> None:
         help="each output against the first swept parameter (PNG files in DIR/figures)",
     )
     plot.add_argument("dir", help="study folder")
+    plot.add_argument(
+        "--normalized",
+        action="store_true",
+        help="also one figure of every output over its largest value (seed 003 Figure 15)",
+    )
     plot.set_defaults(func=cmd_plot)
 
 
@@ -132,13 +137,17 @@ def cmd_status(args: argparse.Namespace) -> int:
 def cmd_plot(args: argparse.Namespace) -> int:
     # lazy: `vbi --help` must not import matplotlib, pandas or the engine
     """``vbi study plot``."""
-    from studies.sweep_plot import plot_study
+    from studies.sweep_plot import plot_normalized, plot_study
     from studies.sweep_table import load_table, read_manifest
 
     m = read_manifest(args.dir)
     table = load_table(args.dir)
     if not (table.status == "done").any():
         raise ValueError(f"{args.dir}: no case is done yet: nothing to plot")
-    for path in plot_study(table, m["keys"], m["summary"], Path(args.dir) / "figures"):
+    figures = Path(args.dir) / "figures"
+    paths = plot_study(table, m["keys"], m["summary"], figures)
+    if getattr(args, "normalized", False):
+        paths.append(plot_normalized(table, m["keys"], m["summary"], figures / "normalized.png"))
+    for path in paths:
         print(f"  wrote {path}")
     return 0

@@ -4,6 +4,10 @@ the second (a scatter coloured by it when it takes many values: random and lhs s
 Axis labels carry the units read from the names (``vehicle.speed_kmh`` -> "vehicle speed
 [km/h]", ``bridge_midspan_min_displacement_m`` -> "bridge midspan min displacement [m]"; a name
 without a unit suffix is dimensionless, "[-]"). Failed and pending cases are left out.
+
+:func:`plot_normalized` draws every output in one figure, each divided by its largest absolute
+value over the study (seed 003 Figure 15: "regarding each maximum dynamic index as the
+reference value").
 """
 
 from __future__ import annotations
@@ -102,3 +106,29 @@ def plot_study(
         plt.close(fig)
         files.append(path)
     return files
+
+
+def plot_normalized(
+    table: pd.DataFrame, keys: Sequence[str], outputs: Sequence[str], path: str | Path
+) -> Path:
+    """One PNG: each output over its largest absolute value against ``keys[0]`` (the other
+    keys at their first value), as seed 003 Figure 15. Returns the file."""
+    done = table[table.status == "done"]
+    x = keys[0]
+    for k in keys[1:]:
+        done = done[done[k] == done[k].iloc[0]]
+    done = done.sort_values(x)
+    fig, ax = plt.subplots(figsize=(7.0, 4.4), layout="constrained")
+    for q in outputs:
+        ref = done[q].abs().max()
+        if ref > 0:
+            ax.plot(done[x], done[q].abs() / ref, "o-", ms=4, label=label(q))
+    ax.set_xlabel(label(x))
+    ax.set_ylabel("normalised response [-] (each over its largest value)")
+    ax.legend(fontsize="x-small", ncol=2)
+    ax.grid(True, alpha=0.3)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

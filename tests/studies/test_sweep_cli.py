@@ -35,11 +35,12 @@ def test_run_status_plot(tmp_path, write_study, capsys):
     assert len(pd.read_parquet(out / "results.parquet")) == 4
     assert main(["study", "status", str(out)]) == 0
     assert "4 done, 0 failed, 0 pending" in capsys.readouterr().out
-    assert main(["study", "plot", str(out)]) == 0
+    assert main(["study", "plot", str(out), "--normalized"]) == 0
     pngs = sorted(p.name for p in (out / "figures").glob("*.png"))
     assert pngs == [
         "bridge_midspan_max_abs_acceleration_mps2.png",
         "bridge_midspan_min_displacement_m.png",
+        "normalized.png",
     ]
     # a rerun reuses every case
     assert main(["study", "run", str(path), "--out", str(out)]) == 0

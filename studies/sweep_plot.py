@@ -25,6 +25,9 @@ import pandas as pd  # noqa: E402
 #: unit suffixes of the package's names, longest first where one ends another
 UNITS: tuple[tuple[str, str], ...] = (
     ("_rad_per_s2", "rad/s²"),
+    ("_radps2", "rad/s²"),
+    ("_radps", "rad/s"),
+    ("_Nm", "N m"),
     ("_Ns_per_m", "N s/m"),
     ("_N_per_m", "N/m"),
     ("_kg_per_m", "kg/m"),
@@ -118,14 +121,19 @@ def plot_normalized(
     for k in keys[1:]:
         done = done[done[k] == done[k].iloc[0]]
     done = done.sort_values(x)
-    fig, ax = plt.subplots(figsize=(7.0, 4.4), layout="constrained")
-    for q in outputs:
+    fig, ax = plt.subplots(figsize=(7.0, 4.0 + 0.18 * len(outputs)), layout="constrained")
+    colours = plt.get_cmap("tab20").colors
+    markers = "os^vD<>ph*X"
+    for i, q in enumerate(outputs):
         ref = done[q].abs().max()
         if ref > 0:
-            ax.plot(done[x], done[q].abs() / ref, "o-", ms=4, label=label(q))
+            name = label(q).rsplit(" [", 1)[0]  # a ratio: the unit is gone
+            ax.plot(done[x], done[q].abs() / ref, marker=markers[i % len(markers)], ms=4,
+                    color=colours[i % len(colours)], label=name)  # fmt: skip
     ax.set_xlabel(label(x))
-    ax.set_ylabel("normalised response [-] (each over its largest value)")
-    ax.legend(fontsize="x-small", ncol=2)
+    ax.set_ylabel("normalised response [-]")
+    ax.set_title("each output over its largest value in the study", fontsize="small")
+    fig.legend(loc="outside lower center", fontsize="x-small", ncol=2)
     ax.grid(True, alpha=0.3)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

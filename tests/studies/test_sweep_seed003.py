@@ -136,3 +136,28 @@ def test_secondary_damping_raises_vertical_and_pitch_lowers_roll(tables):
 )
 def test_secondary_damping_lowers_the_lateral_acceleration(tables):
     assert _falls(tables["secondary_damping"][FL])
+
+
+def test_the_curve_radius_study(tmp_path):
+    # studies/seed003_curve_radius.toml in full: five radii, no irregularity. Quasi-static
+    # curving: the car body hangs along the apparent gravity, tilted by phi with
+    # tan(phi_free) = v^2 / (g R) for a free pendulum; the rubber blocks' roll stiffness makes
+    # it a fixed fraction of that, so phi R is one constant. Measured (2026-12-16) phi R =
+    # 6.172, 6.160, 6.152, 6.149, 6.148 m (spread 0.4 %) against v^2 / g = 7.079 m (0.87);
+    # floor lateral acceleration x R = 82.5 .. 82.7 m^2/s^2 (0.3 %); tyre-force spread 10.2,
+    # 7.0, 4.1, 2.7, 2.1 kN; floor vertical 0.1535, then 0.1494 from 100 m on (2.7 %).
+    study = load_study(STUDIES / "seed003_curve_radius.toml")
+    t = run_study(study, tmp_path / "out", backend="processes", workers=2, quiet=True)
+    assert (t.status == "done").all()
+    r = t["radius_m"].to_numpy()
+    v = 30.0 / 3.6
+    phi_r = t[SWING].to_numpy() * r
+    free = np.arctan(v**2 / (9.81 * r)) * r
+    print(f"phi R = {phi_r}, free pendulum {free}")
+    assert np.ptp(phi_r) / phi_r.mean() < 0.012  # 3x the measured 0.4 %
+    assert np.all((phi_r < free) & (phi_r > 0.8 * free))
+    acc_r = t[FL].to_numpy() * r
+    assert np.ptp(acc_r) / acc_r.mean() < 0.01  # 3x the measured 0.3 %
+    spread = (t.driving_tyre_max_radial_force_N - t.driving_tyre_min_radial_force_N).to_numpy()
+    assert _falls(spread)  # the imbalance grows as the radius falls
+    assert np.ptp(t[FV]) / t[FV].max() < 0.08  # 3x the measured 2.7 %

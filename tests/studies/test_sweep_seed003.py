@@ -143,9 +143,12 @@ def test_the_curve_radius_study(tmp_path):
     # curving: the car body hangs along the apparent gravity, tilted by phi with
     # tan(phi_free) = v^2 / (g R) for a free pendulum; the rubber blocks' roll stiffness makes
     # it a fixed fraction of that, so phi R is one constant. Measured (2026-12-16) phi R =
-    # 6.172, 6.160, 6.152, 6.149, 6.148 m (spread 0.4 %) against v^2 / g = 7.079 m (0.87);
-    # floor lateral acceleration x R = 82.5 .. 82.7 m^2/s^2 (0.3 %); tyre-force spread 10.2,
-    # 7.0, 4.1, 2.7, 2.1 kN; floor vertical 0.1535, then 0.1494 from 100 m on (2.7 %).
+    # 6.222, 6.210, 6.202, 6.199, 6.198 m (spread 0.4 %) against v^2 / g = 7.079 m (0.88);
+    # floor lateral acceleration x R = 82.78 .. 83.06 m^2/s^2 (0.34 %); tyre-force spread
+    # 10.3, 7.0, 4.0, 2.3, 1.2 kN. The floor's vertical acceleration from curving alone grows
+    # as the radius falls (0.009 -> 0.093 m/s^2; with the example's irregularity 0.079 ->
+    # 0.152): seed 003 states no trend for it (seed 001's "barely changes" is the straddle
+    # car's).
     study = load_study(STUDIES / "seed003_curve_radius.toml")
     t = run_study(study, tmp_path / "out", backend="processes", workers=2, quiet=True)
     assert (t.status == "done").all()
@@ -160,4 +163,3 @@ def test_the_curve_radius_study(tmp_path):
     assert np.ptp(acc_r) / acc_r.mean() < 0.01  # 3x the measured 0.3 %
     spread = (t.driving_tyre_max_radial_force_N - t.driving_tyre_min_radial_force_N).to_numpy()
     assert _falls(spread)  # the imbalance grows as the radius falls
-    assert np.ptp(t[FV]) / t[FV].max() < 0.08  # 3x the measured 2.7 %

@@ -36,6 +36,7 @@ import pytest
 
 from studies.sweep_run import run_study
 from studies.sweep_spec import Parameter, load_study
+from studies.sweep_store import read_series
 
 STUDIES = Path(__file__).resolve().parents[2] / "studies"
 FV = "car_body_floor_max_abs_vertical_acceleration_mps2"
@@ -56,7 +57,7 @@ VALUES = {
     "secondary_damping": (10.0e3, 20.0e3, 30.0e3),
 }
 
-pytestmark = pytest.mark.slow  # nine runs of the two-car train (about 2 minutes on 2 cores)
+pytestmark = pytest.mark.slow  # 20 runs of the two-car train (about 4 minutes on 2 cores)
 
 
 @pytest.fixture(scope="module")
@@ -163,3 +164,33 @@ def test_the_curve_radius_study(tmp_path):
     assert np.ptp(acc_r) / acc_r.mean() < 0.01  # 3x the measured 0.3 %
     spread = (t.driving_tyre_max_radial_force_N - t.driving_tyre_min_radial_force_N).to_numpy()
     assert _falls(spread)  # the imbalance grows as the radius falls
+
+
+def test_speed_and_payload_in_steady_curving(tmp_path):
+    # studies/seed003_speed_payload.toml in full: 20, 30, 40 km/h x empty / normal on the
+    # R = 100 m arc, no irregularity; steady values = means over the last 3 s (on the arc).
+    # The floor's lateral acceleration is the centripetal v^2 / R; the car body's swing is a
+    # fixed fraction of the free pendulum's atan(v^2 / (g R)) per load, larger when loaded
+    # (more weight against the same rubber-block roll stiffness). Measured (2026-12-16):
+    # a / (v^2 / R) = 0.9957 .. 1.0037 (0.43 %); phi / phi_free = 0.728, 0.728, 0.731 (empty)
+    # and 0.836, 0.834, 0.837 (normal).
+    study = load_study(STUDIES / "seed003_speed_payload.toml")
+    out = tmp_path / "out"
+    t = run_study(study, out, backend="processes", workers=2, quiet=True)
+    assert (t.status == "done").all()
+    rows = []
+    for _, case in t.iterrows():
+        s = read_series(out, case.key)
+        tail = s[s.index > s.index[-1] - 3.0]
+        v = case["vehicle.speed_kmh"] / 3.6
+        a = abs(tail["vehicle_car1_floor_front_lateral_acceleration_mps2"].mean())
+        phi = abs(tail["vehicle_car1_body_roll_rad"].mean())
+        rows.append(
+            (case["vehicle.parameters.load"], a / (v**2 / 100.0), phi / np.arctan(v**2 / 981.0))
+        )
+    print(rows)
+    np.testing.assert_allclose([r[1] for r in rows], 1.0, atol=0.013)  # 3x the measured
+    ratio = {load: np.array([r[2] for r in rows if r[0] == load]) for load in ("empty", "normal")}
+    for load, x in ratio.items():
+        assert np.ptp(x) / x.mean() < 0.015, (load, x)  # 3x the measured 0.4-0.5 %
+    assert np.all(ratio["empty"] < ratio["normal"]) and np.all(ratio["normal"] < 1.0)

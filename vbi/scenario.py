@@ -409,7 +409,7 @@ def validate(scenario: Scenario) -> None:
             f"(at most {1 / sim.time_step_s:g} Hz)"
         )
     _check_kind_keys(scenario, kind)
-    if c.wheel_out_of_round or c.wheel_flats:  # a kind that reads them: linear vehicles
+    if c.wheel_out_of_round or c.wheel_flats:  # a kind that reads them (linear, tyred 3D)
         parse_wheel_defects(
             c.wheel_out_of_round, c.wheel_flats, prepared.contact_names, prepared.wheel_radius_m
         )

@@ -29,6 +29,7 @@ References
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -54,6 +55,7 @@ from vbi.systems.tyre_contact import (
     TyreSet,
     TyreTrackContact,
 )
+from vbi.systems.tyre_defects import tyre_out_of_round
 from vbi.track.geometry import Alignment
 from vehicles.tyre_parameters import EST as _EST
 from vehicles.tyre_parameters import TyreParameters
@@ -95,6 +97,16 @@ class BogieParameters(TyreParameters):
         ("inner", "outer"),
         "inner",
     )
+
+    @property
+    def contact_names(self) -> tuple[str, ...]:
+        """The tyre names (``contact.wheel_out_of_round`` entries name one)."""
+        return TYRE_NAMES
+
+    @property
+    def wheel_radius_m(self) -> float:
+        """Rolling radius of the driving tyres [m] (their wheel orders)."""
+        return float(self.driving_radius_m)
 
 
 def tyre_set(p: BogieParameters) -> TyreSet:
@@ -313,6 +325,7 @@ def add_bogie(
     gravity_mps2: float = 9.81,
     servo_frequency_hz: float = 2.0,
     reference_height_m: float = 0.0,
+    wheel_out_of_round: Sequence[dict] = (),
 ) -> Bogie3D:
     """Add the bogie plant and its :class:`TyreTrackContact` to ``builder`` and connect them.
 
@@ -336,9 +349,14 @@ def add_bogie(
         Natural frequency of the prescribed-travel servo [Hz].
     reference_height_m : float
         Height of the bridge's modal reference line above the running surface [m].
+    wheel_out_of_round : sequence of dict
+        ``contact.wheel_out_of_round`` tables ``{wheel = <tyre name>, order, amplitude_m,
+        phase_rad}`` (:mod:`vbi.systems.tyre_defects`); the phase is that at ``t = 0``, when
+        a tyre is at ``start_m`` plus its design position on the bogie.
     """
     p = params or BogieParameters()
     plant, joints = build_plant(p, gravity_mps2)
+    tyres = tyre_set(p)
     plant = builder.AddNamedSystem("bogie_plant", plant)
     carriers = FloatingChainCarriers(
         [[j.position_start() for j in joints]],
@@ -353,11 +371,14 @@ def add_bogie(
         "bogie_contact",
         TyreTrackContact(
             alignment,
-            tyre_set(p),
+            tyres,
             carriers,
             tyre_laws(p, tyre_model, radial_stiffness_N_per_m),
             irregularity=irregularity,
             travel=travel,
+            out_of_round=tyre_out_of_round(
+                tyres, wheel_out_of_round, start_m + tyres.centre_m[:, 0]
+            ),
             reference_height_m=reference_height_m,
         ),
     )

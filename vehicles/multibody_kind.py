@@ -36,6 +36,10 @@ MULTIBODY_KEYS = frozenset(
 )
 
 
+#: read by the multibody kinds whose tyres can be out of round (``out_of_round=True``)
+OUT_OF_ROUND_KEYS = frozenset({"contact.wheel_out_of_round"})
+
+
 def joint_names(plant) -> list[str]:
     """Names of the plant's single-DOF joints in generalized-coordinate order."""
     joints = []
@@ -92,6 +96,7 @@ def multibody_kind(
     add: Callable[..., Any],
     reach: Callable[[Any], tuple[float, float]],
     n_dofs: Callable[[Any], int] | None = None,
+    out_of_round: bool = False,
 ) -> VehicleKind:
     """The :class:`VehicleKind` of a multibody vehicle.
 
@@ -114,10 +119,16 @@ def multibody_kind(
     n_dofs : callable, optional
         ``params -> int``: the plant's degrees of freedom (for the size estimate of the
         validation pass, before the plant is built).
+    out_of_round : bool
+        ``add`` takes ``wheel_out_of_round`` (the ``contact.wheel_out_of_round`` tables, tyre
+        names as ``wheel``: :mod:`vbi.systems.tyre_defects`); the kind then reads that key.
     """
 
     def build(builder: DiagramBuilder, setup: VehicleSetup) -> VehicleHandles:
         tyre_model, stiffness = tyre_model_from_config(setup.contact)
+        extra = {}
+        if out_of_round and setup.contact.wheel_out_of_round:
+            extra["wheel_out_of_round"] = list(setup.contact.wheel_out_of_round)
         vehicle = add(
             builder,
             setup.alignment,
@@ -128,6 +139,7 @@ def multibody_kind(
             radial_stiffness_N_per_m=stiffness,
             irregularity=setup.irregularity,
             gravity_mps2=setup.gravity_mps2,
+            **extra,
         )
         c = vehicle.contact
         return VehicleHandles(
@@ -155,6 +167,6 @@ def multibody_kind(
         reach=kind_reach,
         needs_alignment=True,
         multibody=True,
-        scenario_keys=MULTIBODY_KEYS,
+        scenario_keys=MULTIBODY_KEYS | OUT_OF_ROUND_KEYS if out_of_round else MULTIBODY_KEYS,
         n_dofs=n_dofs,
     )

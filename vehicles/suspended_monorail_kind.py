@@ -10,6 +10,7 @@ from vehicles.multibody_kind import multibody_kind
 from vehicles.suspended_monorail_four_link import HANGER_MODELS
 from vehicles.suspended_monorail_params import LOAD_CASES, SMSParameters
 from vehicles.suspended_monorail_train import add_train
+from vehicles.suspended_monorail_tyres import train_tyres
 
 
 @dataclass(frozen=True)
@@ -26,6 +27,16 @@ class SMSTrainParameters(SMSParameters):
         HANGER_MODELS,
         "bodies",
     )
+
+    @property
+    def contact_names(self) -> tuple[str, ...]:
+        """The tyre names (``contact.wheel_out_of_round`` entries name one)."""
+        return train_tyres(self, 2 * self.n_cars).names
+
+    @property
+    def wheel_radius_m(self) -> float:
+        """Rolling radius of the driving tyres [m] (their wheel orders)."""
+        return float(self.driving_radius_m)
 
 
 def _add(builder, alignment, params: SMSTrainParameters, **kw):
@@ -54,4 +65,5 @@ KIND = multibody_kind(
     _add,
     _reach,
     n_dofs=lambda p: 40 * p.n_cars,  # vehicles.suspended_monorail: 40 DOF per car
+    out_of_round=True,
 )

@@ -16,6 +16,7 @@ reference and the car body's inertia); one servo on one body cannot.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,6 +27,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from vbi.systems.carriers import FloatingChainCarriers
 from vbi.systems.tyre_contact import PrescribedTravel, TyreTrackContact
+from vbi.systems.tyre_defects import tyre_out_of_round
 from vbi.track.geometry import Alignment
 from vehicles.suspended_monorail_initial_state import TrainInitialState
 from vehicles.suspended_monorail_layout import ENDS, TrainLayout
@@ -151,6 +153,7 @@ def add_train(
     reference_height_m: float = 0.0,
     compiled: bool = True,
     hangers: str = "bodies",
+    wheel_out_of_round: Sequence[dict] = (),
 ) -> SuspendedMonorailTrain:
     """Add the train plant and its :class:`TyreTrackContact` to ``builder`` and connect them.
 
@@ -185,6 +188,10 @@ def add_train(
     hangers : str
         ``"bodies"`` or ``"massless"`` four-link hangers
         (:mod:`vehicles.suspended_monorail_four_link`).
+    wheel_out_of_round : sequence of dict
+        ``contact.wheel_out_of_round`` tables ``{wheel = <tyre name>, order, amplitude_m,
+        phase_rad}`` (:mod:`vbi.systems.tyre_defects`); the phase is that at ``t = 0``, when
+        a tyre is at ``start_m`` plus its bogie's and its own design position.
     """
     p = params or SMSParameters()
     plant, layout = build_train_plant(
@@ -205,15 +212,20 @@ def add_train(
         frequency_hz=servo_frequency_hz,
         body=nb,
     )
+    tyres = train_tyres(p, nb)
+    lead = layout.design_x_m[layout.cars[0].car_body.name()]
+    bogie_x = np.array([layout.design_x_m[b.name()] - lead for b in layout.bogies])
+    tyre_start = start_m + bogie_x[tyres.carrier] + tyres.centre_m[:, 0]
     contact = builder.AddNamedSystem(
         "train_contact",
         TyreTrackContact(
             alignment,
-            train_tyres(p, nb),
+            tyres,
             carriers,
             train_tyre_laws(p, nb, tyre_model, radial_stiffness_N_per_m),
             irregularity=irregularity,
             travel=travel,
+            out_of_round=tyre_out_of_round(tyres, wheel_out_of_round, tyre_start),
             reference_height_m=reference_height_m,
             compiled=compiled,
         ),

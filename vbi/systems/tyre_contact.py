@@ -109,6 +109,7 @@ from pydrake.systems.framework import (
 )
 
 from vbi.systems.carriers import Carriers, FloatingChainCarriers
+from vbi.systems.tyre_defects import TyreOutOfRound
 from vbi.systems.tyre_forces import TyreContactResult, TyreForces
 from vbi.systems.tyre_kinematics import ContactKinematics, TyreKinematics
 from vbi.systems.tyre_set import (
@@ -156,6 +157,8 @@ class TyreTrackContact(LeafSystem):
         Vertical and lateral profiles; ``None`` for a smooth track.
     travel : PrescribedTravel, optional
         Prescribed motion along the track of one carrier body.
+    out_of_round : TyreOutOfRound, optional
+        Harmonic radius deviations of out-of-round tyres (:mod:`vbi.systems.tyre_defects`).
     reference_height_m : float
         Height of the bridge's modal reference line above the track-frame origin [m] (torsion
         lever arms).
@@ -176,6 +179,7 @@ class TyreTrackContact(LeafSystem):
         *,
         irregularity: Irregularity | None = None,
         travel: PrescribedTravel | None = None,
+        out_of_round: TyreOutOfRound | None = None,
         reference_height_m: float = 0.0,
         projection_tol_m: float = 1e-3,
         compiled: bool = True,
@@ -202,7 +206,13 @@ class TyreTrackContact(LeafSystem):
             compiled=compiled,
         )
         self._forces = TyreForces(
-            tyres, laws, carriers, irregularity=irregularity, travel=travel, compiled=compiled
+            tyres,
+            laws,
+            carriers,
+            irregularity=irregularity,
+            travel=travel,
+            out_of_round=out_of_round,
+            compiled=compiled,
         )
 
         nx = carriers.n_positions + carriers.n_velocities

@@ -25,6 +25,7 @@ from vbi.contact.fiala import fiala_forces
 from vbi.contact.radial import RadialLaw
 from vbi.systems import tyre_kernels
 from vbi.systems.carriers import Carriers
+from vbi.systems.tyre_defects import TyreOutOfRound
 from vbi.systems.tyre_irregularity import TyreIrregularity
 from vbi.systems.tyre_kinematics import ContactKinematics
 from vbi.systems.tyre_set import Irregularity, PrescribedTravel, TyreLaws, TyreSet
@@ -80,6 +81,9 @@ class TyreForces:
         Maps the wrenches on the carrier bodies to generalized forces.
     irregularity : Irregularity, optional
     travel : PrescribedTravel, optional
+    out_of_round : TyreOutOfRound, optional
+        Radius deviations of out-of-round tyres (:mod:`vbi.systems.tyre_defects`), added to
+        the deflections and their rates.
     compiled : bool
         Use :func:`vbi.systems.tyre_kernels.contact_forces` (when numba is there and the radial
         laws merge into one polynomial law); ``False`` keeps the numpy reference code.
@@ -93,9 +97,11 @@ class TyreForces:
         *,
         irregularity: Irregularity | None = None,
         travel: PrescribedTravel | None = None,
+        out_of_round: TyreOutOfRound | None = None,
         compiled: bool = True,
     ) -> None:
         self.tyres, self.laws, self.carriers = tyres, laws, carriers
+        self.out_of_round = out_of_round
         self.irregularity, self.travel = irregularity, travel
         nt, nb = tyres.n, carriers.n_bodies
         self._nt = nt
@@ -135,7 +141,10 @@ class TyreForces:
                 irr_f = np.array([s0, inv_ds, ds, last, last_seg], dtype=float)
                 irr_base = np.asarray(base, dtype=np.int64)
                 elev, slope = np.ascontiguousarray(elev), np.ascontiguousarray(slope)
+        oor = self.out_of_round
         self._const = dict(
+            oor_index=np.zeros(0, np.int64) if oor is None else oor.index,
+            oor_table=np.zeros((4, 0)) if oor is None else oor.table,
             irr_mode=irr_mode,
             irr_table_f=irr_f,
             irr_base=irr_base,
@@ -199,6 +208,9 @@ class TyreForces:
             dr = dr.copy() if deck is None else dr
             dr[0] += sign * r
             dr[1] += sign * slope * kin.s_dot
+        if self.out_of_round is not None:  # a larger radius compresses the tyre more
+            z, dz = self.out_of_round(kin.s)
+            dr = dr + np.array([z, dz * kin.s_dot])
         defl, rate = dr
         tyre = np.zeros((4, nt))  # Fx, Fy, Fz, Mz
         if self._radial is not None:
@@ -290,7 +302,8 @@ class TyreForces:
             kin.frames, kin.deflection_and_rate, kin.slip_velocity, kin.reference_offsets,
             kin.s, kin.s_dot, kin.trig, deck_arr, deck is not None, irr_value, irr_slope,
             k["irr_mode"], k["irr_table_f"], k["irr_base"], k["elevation"], k["slope_table"],
-            k["normal_sign"], k["k1"], k["k2"], k["cdamp"], k["no_tension"], k["slip_idx"],
+            k["oor_index"], k["oor_table"], k["normal_sign"], k["k1"], k["k2"], k["cdamp"],
+            k["no_tension"], k["slip_idx"],
             k["slip_radius"], spin, wheel_spin is not None, k["fiala"], k["slip_model"],
             k["rolling"], k["v_eps"], k["membership"], k["n_bodies"],
         )  # fmt: skip

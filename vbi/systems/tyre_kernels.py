@@ -244,6 +244,8 @@ def contact_forces(
     irr_base,
     elevation,
     slope_table,
+    oor_index,
+    oor_table,
     normal_sign,
     k1,
     k2,
@@ -278,6 +280,10 @@ def contact_forces(
     irr_mode : int
         0 no irregularity, 1 given values, 2 table lookup (``irr_table_f`` (5, nt): ``s0,
         1/ds, ds, last, last_seg``; ``irr_base``; ``elevation``; ``slope_table``).
+    oor_index, oor_table : ndarray of int, (m,); ndarray, (4, m)
+        Out-of-round tyres (:class:`vbi.systems.tyre_defects.TyreOutOfRound`): the tyre and
+        ``n / R, a, phi, s(0)`` of each radius deviation ``a cos(n (s - s(0)) / R + phi)``,
+        added to the deflection (and its slope times ``s'`` to the rate).
     normal_sign, k1, k2, cdamp : ndarray, (nt,)
         Normal signs and the merged polynomial law.
     no_tension : bool
@@ -345,6 +351,12 @@ def contact_forces(
             d1 += sg * k * s_dot[i]
         dr[0, i], dr[1, i] = d0, d1
         vxy[0, i], vxy[1, i] = vx, vy
+    for j in range(oor_index.shape[0]):  # out-of-round tyres: a larger radius compresses more
+        i = oor_index[j]
+        kw, a = oor_table[0, j], oor_table[1, j]
+        th = kw * (s[i] - oor_table[3, j]) + oor_table[2, j]
+        dr[0, i] += a * math.cos(th)
+        dr[1, i] -= a * kw * math.sin(th) * s_dot[i]
     tyre = np.zeros((4, nt))
     inc = np.empty(nt, dtype=np.bool_)
     for i in range(nt):

@@ -136,11 +136,17 @@ class ContactConfig:
         None,
         gt=0.0,
     )
+    tyre_quadratic_stiffness_N_per_m2: float | None = value(
+        "driving-tyre quadratic radial stiffness k2 of tyre_model 'linear' / 'fiala', "
+        "F = k d + k2 d^2 [N/m^2] (the IWTCM's: 2.91e8); default 0 (sms_train, bogie_3d)",
+        None,
+    )
     wheel_out_of_round: list[dict[str, Any]] = value(
-        "linear vehicles: out-of-round wheels, each {wheel = contact name, order = n (integer "
-        ">= 1), amplitude_m = a (>= 0), phase_rad = phi (default 0)}: a radius deviation "
-        "a cos(n x / R + phi) under that wheel, x the distance rolled, R "
-        "vehicle.parameters.wheel_radius_m",
+        "linear vehicles and the tyred 3D kinds (sms_train, bogie_3d): out-of-round wheels or "
+        "tyres, each {wheel = contact or tyre name, order = n (integer >= 1), amplitude_m = a "
+        "(>= 0), phase_rad = phi (default 0)}: a radius deviation a cos(n x / R + phi) under "
+        "that wheel, x the distance rolled, R vehicle.parameters.wheel_radius_m (a tyre's own "
+        "radius)",
         [],
     )
     wheel_flats: list[dict[str, Any]] = value(

@@ -146,7 +146,10 @@ def tyre_set(p: BogieParameters) -> TyreSet:
 
 
 def tyre_laws(
-    p: BogieParameters, tyre_model: str = "iwtcm", radial_stiffness_N_per_m: float | None = None
+    p: BogieParameters,
+    tyre_model: str = "iwtcm",
+    radial_stiffness_N_per_m: float | None = None,
+    radial_quadratic_N_per_m2: float | None = None,
 ) -> TyreLaws:
     """Radial and slip laws for ``tyre_model``.
 
@@ -154,6 +157,8 @@ def tyre_laws(
     ``"fiala"``: constant radial stiffness and FIALA slip forces (classic FIALA, seed 003 sec. 4);
     ``"iwtcm"``: IWTCM radial law ``F = 2.91e8 s^2 + 2.80e6 s`` (seed 003 eqs 20-22) and FIALA
     slip forces. The guide tyres are linear with their preload in every case.
+    ``radial_quadratic_N_per_m2`` adds ``k2 s^2`` to the linear and FIALA radial laws (with
+    the IWTCM's ``k1`` and ``k2`` it is the IWTCM).
     """
     if tyre_model not in TYRE_MODELS:
         raise ScenarioError(
@@ -165,10 +170,15 @@ def tyre_laws(
                 "contact.tyre_radial_stiffness_N_per_m does not apply to tyre_model = 'iwtcm' "
                 "(its radial law is fixed by seed 003 eq 20)"
             )
+        if radial_quadratic_N_per_m2 is not None:
+            raise ScenarioError(
+                "contact.tyre_quadratic_stiffness_N_per_m2 does not apply to tyre_model = "
+                "'iwtcm' (its radial law is fixed by seed 003 eq 20)"
+            )
         k1, k2 = IWTCM_K1_N_PER_M, IWTCM_K2_N_PER_M2
     else:
         k1 = radial_stiffness_N_per_m or p.driving_radial_stiffness_N_per_m
-        k2 = 0.0
+        k2 = float(radial_quadratic_N_per_m2 or 0.0)
     ones = np.ones(4)
     drive = RadialLaw(
         "polynomial", k1 * ones, k2 * ones, p.driving_radial_damping_Ns_per_m * ones, np.zeros(4)
@@ -326,6 +336,7 @@ def add_bogie(
     servo_frequency_hz: float = 2.0,
     reference_height_m: float = 0.0,
     wheel_out_of_round: Sequence[dict] = (),
+    radial_quadratic_N_per_m2: float | None = None,
 ) -> Bogie3D:
     """Add the bogie plant and its :class:`TyreTrackContact` to ``builder`` and connect them.
 
@@ -353,6 +364,8 @@ def add_bogie(
         ``contact.wheel_out_of_round`` tables ``{wheel = <tyre name>, order, amplitude_m,
         phase_rad}`` (:mod:`vbi.systems.tyre_defects`); the phase is that at ``t = 0``, when
         a tyre is at ``start_m`` plus its design position on the bogie.
+    radial_quadratic_N_per_m2 : float, optional
+        Driving-tyre ``k2`` of the linear and FIALA models [N/m^2] (:func:`tyre_laws`).
     """
     p = params or BogieParameters()
     plant, joints = build_plant(p, gravity_mps2)
@@ -373,7 +386,7 @@ def add_bogie(
             alignment,
             tyres,
             carriers,
-            tyre_laws(p, tyre_model, radial_stiffness_N_per_m),
+            tyre_laws(p, tyre_model, radial_stiffness_N_per_m, radial_quadratic_N_per_m2),
             irregularity=irregularity,
             travel=travel,
             out_of_round=tyre_out_of_round(

@@ -18,5 +18,5 @@ KIND = multibody_kind(
     add_bogie,
     _reach,
     n_dofs=lambda p: 6,  # the rigid bogie: three translations, three rotations
-    out_of_round=True,
+    tyre_effects=True,
 )

@@ -36,8 +36,11 @@ MULTIBODY_KEYS = frozenset(
 )
 
 
-#: read by the multibody kinds whose tyres can be out of round (``out_of_round=True``)
-OUT_OF_ROUND_KEYS = frozenset({"contact.wheel_out_of_round"})
+#: read by the multibody kinds with the tyre effects (``tyre_effects=True``): out-of-round
+#: tyres and a quadratic radial stiffness of the linear and FIALA tyres
+TYRE_EFFECT_KEYS = frozenset(
+    {"contact.wheel_out_of_round", "contact.tyre_quadratic_stiffness_N_per_m2"}
+)
 
 
 def joint_names(plant) -> list[str]:
@@ -96,7 +99,7 @@ def multibody_kind(
     add: Callable[..., Any],
     reach: Callable[[Any], tuple[float, float]],
     n_dofs: Callable[[Any], int] | None = None,
-    out_of_round: bool = False,
+    tyre_effects: bool = False,
 ) -> VehicleKind:
     """The :class:`VehicleKind` of a multibody vehicle.
 
@@ -119,16 +122,20 @@ def multibody_kind(
     n_dofs : callable, optional
         ``params -> int``: the plant's degrees of freedom (for the size estimate of the
         validation pass, before the plant is built).
-    out_of_round : bool
+    tyre_effects : bool
         ``add`` takes ``wheel_out_of_round`` (the ``contact.wheel_out_of_round`` tables, tyre
-        names as ``wheel``: :mod:`vbi.systems.tyre_defects`); the kind then reads that key.
+        names as ``wheel``: :mod:`vbi.systems.tyre_defects`) and ``radial_quadratic_N_per_m2``
+        (``contact.tyre_quadratic_stiffness_N_per_m2``); the kind then reads those keys.
     """
 
     def build(builder: DiagramBuilder, setup: VehicleSetup) -> VehicleHandles:
         tyre_model, stiffness = tyre_model_from_config(setup.contact)
         extra = {}
-        if out_of_round and setup.contact.wheel_out_of_round:
+        if tyre_effects and setup.contact.wheel_out_of_round:
             extra["wheel_out_of_round"] = list(setup.contact.wheel_out_of_round)
+        k2 = getattr(setup.contact, "tyre_quadratic_stiffness_N_per_m2", None)
+        if tyre_effects and k2 is not None:
+            extra["radial_quadratic_N_per_m2"] = float(k2)
         vehicle = add(
             builder,
             setup.alignment,
@@ -167,6 +174,6 @@ def multibody_kind(
         reach=kind_reach,
         needs_alignment=True,
         multibody=True,
-        scenario_keys=MULTIBODY_KEYS | OUT_OF_ROUND_KEYS if out_of_round else MULTIBODY_KEYS,
+        scenario_keys=MULTIBODY_KEYS | TYRE_EFFECT_KEYS if tyre_effects else MULTIBODY_KEYS,
         n_dofs=n_dofs,
     )

@@ -65,5 +65,5 @@ KIND = multibody_kind(
     _add,
     _reach,
     n_dofs=lambda p: 40 * p.n_cars,  # vehicles.suspended_monorail: 40 DOF per car
-    out_of_round=True,
+    tyre_effects=True,
 )

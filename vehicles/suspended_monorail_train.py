@@ -154,6 +154,7 @@ def add_train(
     compiled: bool = True,
     hangers: str = "bodies",
     wheel_out_of_round: Sequence[dict] = (),
+    radial_quadratic_N_per_m2: float | None = None,
 ) -> SuspendedMonorailTrain:
     """Add the train plant and its :class:`TyreTrackContact` to ``builder`` and connect them.
 
@@ -192,6 +193,9 @@ def add_train(
         ``contact.wheel_out_of_round`` tables ``{wheel = <tyre name>, order, amplitude_m,
         phase_rad}`` (:mod:`vbi.systems.tyre_defects`); the phase is that at ``t = 0``, when
         a tyre is at ``start_m`` plus its bogie's and its own design position.
+    radial_quadratic_N_per_m2 : float, optional
+        Driving-tyre ``k2`` of the linear and FIALA models [N/m^2]
+        (:func:`vehicles.bogie3d.tyre_laws`).
     """
     p = params or SMSParameters()
     plant, layout = build_train_plant(
@@ -222,7 +226,7 @@ def add_train(
             alignment,
             tyres,
             carriers,
-            train_tyre_laws(p, nb, tyre_model, radial_stiffness_N_per_m),
+            train_tyre_laws(p, nb, tyre_model, radial_stiffness_N_per_m, radial_quadratic_N_per_m2),
             irregularity=irregularity,
             travel=travel,
             out_of_round=tyre_out_of_round(tyres, wheel_out_of_round, tyre_start),

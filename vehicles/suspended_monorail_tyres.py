@@ -50,9 +50,12 @@ def train_tyre_laws(
     n_bogies: int,
     tyre_model: str = "iwtcm",
     radial_stiffness_N_per_m: float | None = None,
+    radial_quadratic_N_per_m2: float | None = None,
 ) -> TyreLaws:
     """:func:`vehicles.bogie3d.tyre_laws` of one bogie repeated for ``n_bogies`` bogies."""
-    one = bogie3d.tyre_laws(p.bogie_parameters(), tyre_model, radial_stiffness_N_per_m)
+    one = bogie3d.tyre_laws(
+        p.bogie_parameters(), tyre_model, radial_stiffness_N_per_m, radial_quadratic_N_per_m2
+    )
     groups = []
     for law, idx in one.radial:
         all_idx = np.concatenate([np.asarray(idx) + 8 * k for k in range(n_bogies)])

@@ -1,7 +1,8 @@
 """Out-of-round tyres on the multibody kinds (:mod:`vbi.systems.tyre_defects`): the radius
 deviation against the wheel-defect reference, the compiled kernel against the numpy code, the
 driving-tyre force line at n V / (2 pi R) with the amplitude of the rigid bogie's linear
-receptance, and the scenario key accepted on the tyred kinds, rejected elsewhere."""
+receptance, and the scenario key accepted on the tyred kinds, rejected elsewhere; the
+quadratic radial stiffness of the linear and FIALA tyres."""
 
 import math
 
@@ -10,6 +11,7 @@ import pytest
 from pydrake.systems.framework import DiagramBuilder
 
 from vbi.config import ScenarioError
+from vbi.contact.radial import IWTCM_K1_N_PER_M, IWTCM_K2_N_PER_M2
 from vbi.scenario import scenario_from_dict
 from vbi.simulate import simulate
 from vbi.systems import tyre_kernels
@@ -18,6 +20,7 @@ from vbi.track.geometry import Alignment, Straight
 from vbi.track.irregularity import TrackIrregularity
 from vbi.track.wheel_defects import out_of_roundness
 from vehicles.bogie3d import BogieParameters, tyre_set
+from vehicles.bogie3d import tyre_laws as bogie_tyre_laws
 from vehicles.suspended_monorail import add_train
 
 P = BogieParameters()
@@ -194,4 +197,24 @@ def test_out_of_round_key_is_read_by_the_tyred_kinds_only():
         scenario_from_dict(
             {"vehicle": {"kind": "moving_force", "loads_N": [1e5]},
              "contact": {"wheel_out_of_round": entry}}
+        )  # fmt: skip
+
+
+def test_quadratic_tyre_stiffness_with_the_iwtcm_coefficients_is_the_iwtcm():
+    # contact.tyre_quadratic_stiffness_N_per_m2 (the loop's nonlinear-contact effect on the
+    # tyred kinds): FIALA at k1 = 2.80e6 N/m plus k2 = 2.91e8 N/m^2 is seed 003's IWTCM (eq
+    # 20, FIALA slip): the same radial laws exactly, and the same static tyre force of a run.
+    iw = bogie_tyre_laws(P, "iwtcm")
+    fi = bogie_tyre_laws(P, "fiala", IWTCM_K1_N_PER_M, IWTCM_K2_N_PER_M2)
+    for (a, ia), (b, ib) in zip(iw.radial, fi.radial, strict=True):
+        np.testing.assert_array_equal(ia, ib)
+        for name in ("k1", "k2", "c"):
+            np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    assert fi.slip_model == iw.slip_model == "fiala"
+    with pytest.raises(ScenarioError, match=r"tyre_quadratic_stiffness_N_per_m2 does not apply"):
+        bogie_tyre_laws(P, "iwtcm", None, 1e8)
+    with pytest.raises(ScenarioError, match=r"tyre_quadratic_stiffness_N_per_m2 = .* does not"):
+        scenario_from_dict(
+            {"vehicle": {"kind": "bogie_4dof"},
+             "contact": {"tyre_quadratic_stiffness_N_per_m2": 1e8}}
         )  # fmt: skip

@@ -25,6 +25,7 @@ sensor                     sensors.gain, sensors.delay_s                 ratio o
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -200,7 +201,7 @@ def candidates(
     if linear:
         out.append(_nonlinear_contact(scenario, model))
     if kinds.get_kind(scenario.vehicle.kind).multibody:
-        out += _multibody_candidates(scenario, model)
+        out += _multibody_candidates(scenario, model, dataset, sig, known_profile)
     if scenario.irregularity.kind != "none":
         prior = 0.0
         if sig is not None and sig.broadband.kind == "common":
@@ -411,10 +412,49 @@ _MULTIBODY_SUSPENSION = (
     "secondary_lateral_damping_Ns_per_m",
 )
 
+#: a bogie named in a model column of a multibody vehicle (its own or the car-body floor's
+#: accelerometer above it): ``car1_front_bogie_...``, ``car1_floor_front_...``
+_BOGIE_IN_COLUMN = re.compile(r"(car\d+)_(?:(front|rear)_bogie|floor_(front|rear))")
 
-def _multibody_candidates(scenario: Scenario, params: Any) -> list[Candidate]:
-    """Tyre law and secondary suspension of a multibody (tyred) vehicle."""
+
+def _driving_tyres_seen(params: Any, dataset: Dataset, channels: tuple[str, ...]) -> list[str]:
+    """The driving tyres of the bogies whose accelerometers (on the bogie, or on the car-body
+    floor above it) are among ``channels``; all driving tyres when none is."""
+    names = [n for n in getattr(params, "contact_names", ()) if "drive" in n]
+    bogies = []
+    for ch in channels:
+        m = _BOGIE_IN_COLUMN.search(dataset.channel(ch).model)
+        if m:
+            tag = f"{m.group(1)}_{m.group(2) or m.group(3)}_"
+            if tag not in bogies:
+                bogies.append(tag)
+    seen = [n for b in bogies for n in names if n.startswith(b)]
+    return seen or names
+
+
+def _multibody_candidates(
+    scenario: Scenario,
+    params: Any,
+    dataset: Dataset,
+    sig: Signatures | None,
+    known_profile: bool,
+) -> list[Candidate]:
+    """Out-of-round driving tyres, the tyre law and the secondary suspension of a multibody
+    (tyred) vehicle.
+
+    An order family of the signatures makes candidates of the driving tyres of the bogies
+    whose channels see it (:func:`_driving_tyres_seen`): a train has 16 of them, and each
+    screening costs a simulation per passage and parameter. A linear or FIALA declared tyre
+    gets the quadratic radial stiffness ``k2`` of ``F = k1 d + k2 d^2`` (the IWTCM's form,
+    ``contact.tyre_quadratic_stiffness_N_per_m2``) and a changed ``k1``.
+    """
     out = []
+    if sig is not None and getattr(params, "contact_names", None):
+        for fam in sig.families:
+            if fam.kind != "wheel_order" or fam.order is None:
+                continue
+            for tyre in _driving_tyres_seen(params, dataset, fam.channels):
+                out.append(_out_of_round(scenario, tyre, fam.order, known_profile))
     c = scenario.contact
     model = c.tyre_model or "iwtcm"
     if model in ("linear", "fiala"):
@@ -425,13 +465,9 @@ def _multibody_candidates(scenario: Scenario, params: Any) -> list[Candidate]:
             Candidate(
                 "nonlinear_contact",
                 "driving tyres",
-                (),
-                lambda v, sc: {
-                    "contact.tyre_model": "iwtcm",
-                    "contact.tyre_radial_stiffness_N_per_m": None,
-                },  # fmt: skip
-                fixed={"tyre_model": "iwtcm"},
-                why=f"the stiffening IWTCM law in place of {model} at {k:g} N/m",
+                (Parameter("k2_N_per_m2", 0.0, 2e9, 5e7, null=0.0),),
+                lambda v, sc: {"contact.tyre_quadratic_stiffness_N_per_m2": v["k2_N_per_m2"]},
+                why=f"a stiffening radial law F = k1 d + k2 d^2 in place of {model} at {k:g} N/m",
             )
         )
         out.append(

@@ -229,3 +229,98 @@ def half_car_dataset(
         files=files,
         hidden=("profile_true.csv",) if true_profile is not None else (),
     )
+
+
+def sms_scenario(
+    *,
+    profile: str = "profile_left.csv",
+    profile_right: str = "profile_right.csv",
+    n_modes: int = 4,
+    tyre_model: str = "iwtcm",
+    tyre_stiffness_N_per_m: float | None = None,
+) -> dict[str, Any]:
+    """A declared model for synthetic loop datasets on the suspended monorail train: the two
+    normally loaded cars of seed 003 (``sms_train``, massless four-link hangers: RK3 stable at
+    a fixed 4 ms, logged at 250 Hz, README "3D vehicles") in steady motion from 8 m before a
+    simply supported 30 m steel box girder (``n_modes`` vertical modes, 2 % damping; E I = 2.5e10
+    N m^2, 4 t/m: first mode 3.1 Hz), measured left and right running-surface profiles, the
+    ``tyre_model`` tyres (``tyre_stiffness_N_per_m`` for 'linear' and 'fiala'). A passage is
+    about 58 m of travel."""
+    contact: dict[str, Any] = {"tyre_model": tyre_model}
+    if tyre_stiffness_N_per_m is not None:
+        contact["tyre_radial_stiffness_N_per_m"] = float(tyre_stiffness_N_per_m)
+    return {
+        "name": "sms_synthetic",
+        "simulation": {
+            "integrator": "runge_kutta3",
+            "fixed_step": True,
+            "time_step_s": 4e-3,
+            "output_rate_hz": 250.0,
+            "steady_start": True,
+        },
+        "bridge": {
+            "kind": "simply_supported",
+            "spans_m": [30.0],
+            "youngs_modulus_Pa": 2.1e11,
+            "second_moment_m4": 0.12,
+            "mass_per_length_kg_per_m": 4000.0,
+            "n_modes": n_modes,
+            "damping_ratio": 0.02,
+        },
+        "vehicle": {
+            "kind": "sms_train",
+            "speed_kmh": 40.0,
+            "start_m": -8.0,
+            "parameters": {"n_cars": 2, "load": "normal", "hangers": "massless"},
+        },
+        "contact": contact,
+        "irregularity": {"kind": "measured", "file": profile, "file_right": profile_right},
+    }
+
+
+#: the channels of the synthetic SMS datasets: (name, model column, noise_rms), about 5 % of
+#: each channel's RMS on the clean passage at 40 km/h
+SMS_CHANNELS = (
+    ("body_front_az", "vehicle_car1_floor_front_vertical_acceleration_mps2", 2e-3),
+    ("body_front_ay", "vehicle_car1_floor_front_lateral_acceleration_mps2", 1e-3),
+    ("body2_rear_az", "vehicle_car2_floor_rear_vertical_acceleration_mps2", 2e-3),
+    ("bogie_az", "vehicle_car1_front_bogie_z_acceleration_mps2", 5e-3),
+    ("bogie_roll", "vehicle_car1_front_bogie_roll_acceleration_rad_per_s2", 8e-3),
+    ("bridge_uz", "bridge_span1_midspan_displacement_m", 1e-5),
+    ("bridge_az", "bridge_span1_midspan_acceleration_mps2", 1e-3),
+)
+#: two passages at 36 and 50 km/h
+SMS_PASSAGES = tuple({"vehicle.speed_kmh": v} for v in (36.0, 50.0))
+
+
+def sms_dataset(
+    root: str | Path,
+    *,
+    truth: Mapping[str, Any] | None = None,
+    truth_per_passage: Sequence[Mapping[str, Any]] | None = None,
+    seed: int = 0,
+    profile_seed: int = 3,
+    passages: Sequence[Mapping[str, Any]] = SMS_PASSAGES,
+    **declared: Any,
+) -> Path:
+    """A synthetic suspended-monorail dataset (:func:`sms_scenario` with the ``declared``
+    keywords) with the ``truth`` effects, noise of seed ``seed`` and measured German
+    low-interference profiles (independent left and right draws of seeds ``profile_seed`` and
+    ``profile_seed + 1``, wavelengths 1 to 40 m)."""
+    kw = {"start_m": -60.0, "end_m": 80.0, "spacing_m": 0.1}
+    kw |= {"wavelength_min_m": 1.0, "wavelength_max_m": 40.0}
+    files = {
+        "profile_left.csv": profile_csv("german_low_interference", seed=profile_seed, **kw),
+        "profile_right.csv": profile_csv("german_low_interference", seed=profile_seed + 1, **kw),
+    }
+    return make_dataset(
+        root,
+        scenario=sms_scenario(**declared),
+        passages=passages,
+        channels=SMS_CHANNELS,
+        truth=dict(truth or {}),
+        truth_per_passage=truth_per_passage,
+        seed=seed,
+        name=Path(root).name,
+        files=files,
+    )

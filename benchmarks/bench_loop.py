@@ -1,12 +1,16 @@
 """Benchmark of the measured-data loop (issue 15): wall time of one full loop and the number
-of simulations it needed, on a three-passage linear-vehicle dataset (the synthetic half car of
-vbi.loop.synthetic with an out-of-round front wheel, order 3, 0.5 mm).
+of simulations it needed, on
 
-Target (issue 15): under 3 minutes on 2 cores. Prints the machine's cores, the dataset, the
-loop's verdict, the fitted amplitude against the truth, the simulations, the wall time and the
-time per simulation.
+- a three-passage linear-vehicle dataset (the synthetic half car of vbi.loop.synthetic with an
+  out-of-round front wheel, order 3, 0.5 mm; target: under 3 minutes on 2 cores);
+- a two-passage suspended monorail dataset (vbi.loop.synthetic.sms_dataset: the two-car train
+  of seed 003 at 36 and 50 km/h over a 30 m girder, seven channels, with an out-of-round
+  driving tyre of the lead bogie, order 3, 0.5 mm; target: under 30 minutes on 2 cores).
 
-    python benchmarks/bench_loop.py [--workers 2]
+Prints the machine's cores, each dataset, the loop's verdict, the fitted amplitude against the
+truth, the simulations, the wall time and the time per simulation.
+
+    python benchmarks/bench_loop.py [--workers 2] [--parts linear,sms]
 """
 
 from __future__ import annotations
@@ -18,41 +22,69 @@ import time
 from pathlib import Path
 
 from vbi.loop.driver import run_loop
-from vbi.loop.synthetic import half_car_dataset
+from vbi.loop.synthetic import half_car_dataset, sms_dataset
+
+#: (wheel, make dataset, description, target wall time [s]) of each part
+PARTS = {
+    "linear": (
+        "front",
+        half_car_dataset,
+        "half car, 3 passages (40, 50, 60 km/h), 4 channels",
+        180.0,
+    ),
+    "sms": (
+        "car1_front_drive_rear_right",
+        sms_dataset,
+        "SMS train, 2 passages (36, 50 km/h), 7 channels",
+        1800.0,
+    ),
+}
+
+
+def bench(part: str, workers: int, tmp: Path) -> None:
+    wheel, make, what, target = PARTS[part]
+    truth = {
+        "contact.wheel_out_of_round": [
+            {"wheel": wheel, "order": 3, "amplitude_m": 5e-4, "phase_rad": 0.7}
+        ]
+    }
+    t0 = time.perf_counter()
+    root = make(tmp / part, truth=truth, seed=1)
+    t_make = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    report = run_loop(root, workers=workers)
+    wall = time.perf_counter() - t1
+    print(f"[{part}] dataset: {what}; made in {t_make:.1f} s")
+    labels = [e.candidate.label for e in report.effects]
+    print(f"[{part}] verdict: {report.verdict}; effects: {labels}")
+    if report.effects:
+        a = report.effects[0].parameters.get("amplitude_m")
+        if a is not None:
+            print(f"[{part}] amplitude: {a:.4g} m (truth 5e-4, error {abs(a / 5e-4 - 1):.2%})")
+    print(
+        f"[{part}] error: {report.error_before['all']:.4g} -> {report.error_after['all']:.4g} "
+        f"({1 - report.error_after['all'] / report.error_before['all']:.1%} lower)"
+    )
+    print(
+        f"[{part}] simulations: {report.simulations}; loop wall time {wall:.1f} s "
+        f"({wall / max(report.simulations, 1):.2f} s per simulation, all workers); "
+        f"target {target:.0f} s: {'met' if wall < target else 'not met'}"
+    )
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    parser.add_argument("--parts", default="linear,sms", help="comma-separated: linear, sms")
     args = parser.parse_args()
-    truth = {
-        "contact.wheel_out_of_round": [
-            {"wheel": "front", "order": 3, "amplitude_m": 5e-4, "phase_rad": 0.7}
-        ]
-    }
-    with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
-        root = half_car_dataset(Path(tmp) / "oor", truth=truth, seed=1)
-        t_make = time.perf_counter() - t0
-        t1 = time.perf_counter()
-        report = run_loop(root, workers=args.workers)
-        wall = time.perf_counter() - t1
+    parts = [p.strip() for p in args.parts.split(",") if p.strip()]
+    unknown = [p for p in parts if p not in PARTS]
+    if unknown:
+        raise SystemExit(f"--parts: unknown {unknown}; allowed {sorted(PARTS)}")
     print(f"cores: {os.cpu_count()}, workers: {args.workers}")
-    print(f"dataset: 3 passages (40, 50, 60 km/h), 4 channels; made in {t_make:.1f} s")
-    print(f"verdict: {report.verdict}; effects: {[e.candidate.label for e in report.effects]}")
-    if report.effects:
-        a = report.effects[0].parameters.get("amplitude_m")
-        if a is not None:
-            print(f"amplitude: {a:.4g} m (truth 5e-4, error {abs(a / 5e-4 - 1):.2%})")
-    print(
-        f"error: {report.error_before['all']:.4g} -> {report.error_after['all']:.4g} "
-        f"({1 - report.error_after['all'] / report.error_before['all']:.1%} lower)"
-    )
-    print(
-        f"simulations: {report.simulations}; loop wall time {wall:.1f} s "
-        f"({wall / max(report.simulations, 1):.2f} s per simulation, all workers); "
-        f"target 180 s: {'met' if wall < 180 else 'not met'}"
-    )
+    with tempfile.TemporaryDirectory() as tmp:
+        for part in parts:
+            bench(part, args.workers, Path(tmp))
 
 
 if __name__ == "__main__":

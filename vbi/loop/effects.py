@@ -417,19 +417,21 @@ _MULTIBODY_SUSPENSION = (
 _BOGIE_IN_COLUMN = re.compile(r"(car\d+)_(?:(front|rear)_bogie|floor_(front|rear))")
 
 
-def _driving_tyres_seen(params: Any, dataset: Dataset, channels: tuple[str, ...]) -> list[str]:
-    """The driving tyres of the bogies whose accelerometers (on the bogie, or on the car-body
-    floor above it) are among ``channels``; all driving tyres when none is."""
+def _driving_tyres_seen(params: Any, dataset: Dataset, family: Any) -> list[str]:
+    """The driving tyres of the bogie whose accelerometer (on the bogie, or on the car-body
+    floor above it) sees the line ``family`` the most clearly (the largest excess over the
+    noise of its member lines); all driving tyres when no channel names a bogie."""
     names = [n for n in getattr(params, "contact_names", ()) if "drive" in n]
-    bogies = []
-    for ch in channels:
-        m = _BOGIE_IN_COLUMN.search(dataset.channel(ch).model)
+    best: dict[str, float] = {}
+    for line in family.lines:
+        m = _BOGIE_IN_COLUMN.search(dataset.channel(line.channel).model)
         if m:
             tag = f"{m.group(1)}_{m.group(2) or m.group(3)}_"
-            if tag not in bogies:
-                bogies.append(tag)
-    seen = [n for b in bogies for n in names if n.startswith(b)]
-    return seen or names
+            best[tag] = max(best.get(tag, -np.inf), float(line.excess_db))
+    if not best:
+        return names
+    bogie = max(best, key=best.__getitem__)
+    return [n for n in names if n.startswith(bogie)] or names
 
 
 def _multibody_candidates(
@@ -442,9 +444,9 @@ def _multibody_candidates(
     """Out-of-round driving tyres, the tyre law and the secondary suspension of a multibody
     (tyred) vehicle.
 
-    An order family of the signatures makes candidates of the driving tyres of the bogies
-    whose channels see it (:func:`_driving_tyres_seen`): a train has 16 of them, and each
-    screening costs a simulation per passage and parameter. A linear or FIALA declared tyre
+    An order family of the signatures makes candidates of the driving tyres of the bogie
+    whose channels see it best (:func:`_driving_tyres_seen`): a train has 16 of them, and
+    each screening costs a simulation per passage and parameter. A linear or FIALA declared tyre
     gets the quadratic radial stiffness ``k2`` of ``F = k1 d + k2 d^2`` (the IWTCM's form,
     ``contact.tyre_quadratic_stiffness_N_per_m2``) and a changed ``k1``.
     """
@@ -453,7 +455,7 @@ def _multibody_candidates(
         for fam in sig.families:
             if fam.kind != "wheel_order" or fam.order is None:
                 continue
-            for tyre in _driving_tyres_seen(params, dataset, fam.channels):
+            for tyre in _driving_tyres_seen(params, dataset, fam):
                 out.append(_out_of_round(scenario, tyre, fam.order, known_profile))
     c = scenario.contact
     model = c.tyre_model or "iwtcm"

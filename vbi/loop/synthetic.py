@@ -278,14 +278,15 @@ def sms_scenario(
     }
 
 
-#: the channels of the synthetic SMS datasets: (name, model column, noise_rms), about 5 % of
-#: each channel's RMS on the clean passage at 40 km/h
+#: the channels of the synthetic SMS datasets: (name, model column, noise_rms), the noise about
+#: 5 % of each channel's RMS on the clean passage at 40 km/h (the displacement's 0.3 %)
 SMS_CHANNELS = (
     ("body_front_az", "vehicle_car1_floor_front_vertical_acceleration_mps2", 2e-3),
-    ("body_front_ay", "vehicle_car1_floor_front_lateral_acceleration_mps2", 1e-3),
+    ("body_front_ay", "vehicle_car1_floor_front_lateral_acceleration_mps2", 5e-4),
     ("body2_rear_az", "vehicle_car2_floor_rear_vertical_acceleration_mps2", 2e-3),
     ("bogie_az", "vehicle_car1_front_bogie_z_acceleration_mps2", 5e-3),
     ("bogie_roll", "vehicle_car1_front_bogie_roll_acceleration_rad_per_s2", 8e-3),
+    ("bogie_pitch", "vehicle_car1_front_bogie_pitch_acceleration_rad_per_s2", 8e-3),
     ("bridge_uz", "bridge_span1_midspan_displacement_m", 1e-5),
     ("bridge_az", "bridge_span1_midspan_acceleration_mps2", 1e-3),
 )

@@ -72,7 +72,7 @@ def test_bad_tyre_entries_name_the_entry(entry, match):
 @pytest.mark.skipif(not tyre_kernels.AVAILABLE, reason="numba not installed")
 def test_compiled_kernel_adds_the_deviation_as_the_numpy_code_does():
     # The SMS train with an irregular track and two out-of-round driving tyres: the compiled
-    # kernel and the numpy code agree to 1e-10 relative (same formula; measured 2e-16), and
+    # kernel and the numpy code agree to 1e-10 relative (same formula; measured 7e-15), and
     # the deflection differs from that of round tyres by the deviation itself (numpy path);
     # the distance rolled starts from each tyre's place in the pose at t = 0.
     al = Alignment([Straight(150.0)])
@@ -99,9 +99,9 @@ def test_compiled_kernel_adds_the_deviation_as_the_numpy_code_does():
     rng = np.random.default_rng(3)
     oor = ref.contact._forces.out_of_round
     # x = s - s(0): s(0) is each tyre's arc length in the pose on the track at t = 0 (start
-    # 40 m plus its bogie's and its own design position; a straight track: exact)
+    # 40 m plus its bogie's and its own design position; a straight track: measured 4e-15 m)
     s_at_start = ref.contact.kinematics(x0, 0.0).s
-    np.testing.assert_allclose(oor.start_m, s_at_start[oor.index], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(oor.start_m, s_at_start[oor.index], rtol=0, atol=1e-12)
     for _ in range(4):
         x = x0 + np.r_[2e-3 * rng.normal(size=x0.size // 2), 0.2 * rng.normal(size=x0.size // 2)]
         a, b = fast.contact.evaluate(x, time_s=0.3), ref.contact.evaluate(x, time_s=0.3)

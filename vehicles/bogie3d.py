@@ -29,6 +29,7 @@ References
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -54,6 +55,7 @@ from vbi.systems.tyre_contact import (
     TyreSet,
     TyreTrackContact,
 )
+from vbi.systems.tyre_defects import tyre_out_of_round
 from vbi.track.geometry import Alignment
 from vehicles.tyre_parameters import EST as _EST
 from vehicles.tyre_parameters import TyreParameters
@@ -96,6 +98,16 @@ class BogieParameters(TyreParameters):
         "inner",
     )
 
+    @property
+    def contact_names(self) -> tuple[str, ...]:
+        """The tyre names (``contact.wheel_out_of_round`` entries name one)."""
+        return TYRE_NAMES
+
+    @property
+    def wheel_radius_m(self) -> float:
+        """Rolling radius of the driving tyres [m] (their wheel orders)."""
+        return float(self.driving_radius_m)
+
 
 def tyre_set(p: BogieParameters) -> TyreSet:
     """The eight tyres of the bogie on the running surfaces (``z_c = 0``) and side faces."""
@@ -134,7 +146,10 @@ def tyre_set(p: BogieParameters) -> TyreSet:
 
 
 def tyre_laws(
-    p: BogieParameters, tyre_model: str = "iwtcm", radial_stiffness_N_per_m: float | None = None
+    p: BogieParameters,
+    tyre_model: str = "iwtcm",
+    radial_stiffness_N_per_m: float | None = None,
+    radial_quadratic_N_per_m2: float | None = None,
 ) -> TyreLaws:
     """Radial and slip laws for ``tyre_model``.
 
@@ -142,6 +157,8 @@ def tyre_laws(
     ``"fiala"``: constant radial stiffness and FIALA slip forces (classic FIALA, seed 003 sec. 4);
     ``"iwtcm"``: IWTCM radial law ``F = 2.91e8 s^2 + 2.80e6 s`` (seed 003 eqs 20-22) and FIALA
     slip forces. The guide tyres are linear with their preload in every case.
+    ``radial_quadratic_N_per_m2`` adds ``k2 s^2`` to the linear and FIALA radial laws (with
+    the IWTCM's ``k1`` and ``k2`` it is the IWTCM).
     """
     if tyre_model not in TYRE_MODELS:
         raise ScenarioError(
@@ -153,10 +170,15 @@ def tyre_laws(
                 "contact.tyre_radial_stiffness_N_per_m does not apply to tyre_model = 'iwtcm' "
                 "(its radial law is fixed by seed 003 eq 20)"
             )
+        if radial_quadratic_N_per_m2 is not None:
+            raise ScenarioError(
+                "contact.tyre_quadratic_stiffness_N_per_m2 does not apply to tyre_model = "
+                "'iwtcm' (its radial law is fixed by seed 003 eq 20)"
+            )
         k1, k2 = IWTCM_K1_N_PER_M, IWTCM_K2_N_PER_M2
     else:
         k1 = radial_stiffness_N_per_m or p.driving_radial_stiffness_N_per_m
-        k2 = 0.0
+        k2 = float(radial_quadratic_N_per_m2 or 0.0)
     ones = np.ones(4)
     drive = RadialLaw(
         "polynomial", k1 * ones, k2 * ones, p.driving_radial_damping_Ns_per_m * ones, np.zeros(4)
@@ -313,6 +335,8 @@ def add_bogie(
     gravity_mps2: float = 9.81,
     servo_frequency_hz: float = 2.0,
     reference_height_m: float = 0.0,
+    wheel_out_of_round: Sequence[dict] = (),
+    radial_quadratic_N_per_m2: float | None = None,
 ) -> Bogie3D:
     """Add the bogie plant and its :class:`TyreTrackContact` to ``builder`` and connect them.
 
@@ -336,9 +360,16 @@ def add_bogie(
         Natural frequency of the prescribed-travel servo [Hz].
     reference_height_m : float
         Height of the bridge's modal reference line above the running surface [m].
+    wheel_out_of_round : sequence of dict
+        ``contact.wheel_out_of_round`` tables ``{wheel = <tyre name>, order, amplitude_m,
+        phase_rad}`` (:mod:`vbi.systems.tyre_defects`); the phase is that at ``t = 0``, when
+        a tyre is at ``start_m`` plus its design position on the bogie.
+    radial_quadratic_N_per_m2 : float, optional
+        Driving-tyre ``k2`` of the linear and FIALA models [N/m^2] (:func:`tyre_laws`).
     """
     p = params or BogieParameters()
     plant, joints = build_plant(p, gravity_mps2)
+    tyres = tyre_set(p)
     plant = builder.AddNamedSystem("bogie_plant", plant)
     carriers = FloatingChainCarriers(
         [[j.position_start() for j in joints]],
@@ -353,11 +384,14 @@ def add_bogie(
         "bogie_contact",
         TyreTrackContact(
             alignment,
-            tyre_set(p),
+            tyres,
             carriers,
-            tyre_laws(p, tyre_model, radial_stiffness_N_per_m),
+            tyre_laws(p, tyre_model, radial_stiffness_N_per_m, radial_quadratic_N_per_m2),
             irregularity=irregularity,
             travel=travel,
+            out_of_round=tyre_out_of_round(
+                tyres, wheel_out_of_round, start_m + tyres.centre_m[:, 0]
+            ),
             reference_height_m=reference_height_m,
         ),
     )

@@ -13,6 +13,7 @@ from vbi.systems.vehicle_kind import VehicleKind
 from vehicles import (
     bogie3d_kind,
     linear_kinds,
+    straddle_seed000_kind,
     straddle_seed000_vertical_kind,
     straddle_seed001_kind,
     suspended_monorail_kind,
@@ -22,6 +23,7 @@ _BUILT_IN: tuple[VehicleKind, ...] = (
     *linear_kinds.KINDS,
     bogie3d_kind.KIND,
     suspended_monorail_kind.KIND,
+    straddle_seed000_kind.KIND,
     straddle_seed000_vertical_kind.KIND,
     straddle_seed001_kind.KIND,
 )

@@ -8,11 +8,14 @@ contacts (one axle of two driving tyres each: ``K_D`` half an axle's stiffness) 
 the distance between them. :func:`back_calculate_record` runs
 :func:`vbi.track.backcalc.back_calculate` on a checked record (:mod:`vbi.track.backcalc_record`)
 at the scenario's speed, with the profile's distance that of the bogie's front axle
-(``vehicle.start_m`` minus its offset, plus ``V t``).
+(``vehicle.start_m`` minus its offset, plus ``V t``). A 3D car whose parameters state their eq 28
+bogie (``bogie_bounce()`` and ``front_axle_ahead_m(k)``: the ``straddle_seed000`` kind) is
+read the same way, from its floor points ``floor_bogie<k>``.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -28,8 +31,14 @@ from vehicles.linear_kinds import build_contact_law
 __all__ = ["back_calculate_record", "bogie_from_scenario", "default_columns"]
 
 
-def default_columns(bogie: int) -> tuple[str, str]:
-    """The logged columns of bogie ``bogie``'s acceleration and of the floor above it."""
+def default_columns(bogie: int, multibody: bool = False) -> tuple[str, str]:
+    """The logged columns of bogie ``bogie``'s acceleration and of the floor above it (a
+    linear vehicle's sensor, or a multibody car's floor point ``floor_bogie<k>``)."""
+    if multibody:
+        return (
+            f"vehicle_bogie{bogie}_z_acceleration_mps2",
+            f"vehicle_floor_bogie{bogie}_vertical_acceleration_mps2",
+        )
     return (
         f"vehicle_bogie{bogie}_z_acceleration_mps2",
         f"vehicle_sensor_floor_above_bogie{bogie}_acceleration_mps2",
@@ -48,6 +57,17 @@ def bogie_from_scenario(scenario: Scenario, bogie: int = 1) -> tuple[BogieBounce
     v = scenario.vehicle
     kind = kinds.get_kind(v.kind)
     model = kind.prepare(from_table(kind.parameters, v.parameters, "vehicle.parameters"), v)
+    if hasattr(model, "bogie_bounce"):  # a 3D car stating its eq 28 bogie (straddle_seed000)
+        if scenario.contact.tyre_model == "iwtcm":
+            raise ScenarioError(
+                "the back-calculation needs linear driving tyres (contact.tyre_model = "
+                "'fiala' or 'linear', constant radial stiffness); got 'iwtcm'"
+            )
+        bb = model.bogie_bounce()
+        k = scenario.contact.tyre_radial_stiffness_N_per_m
+        if k is not None:
+            bb = dataclasses.replace(bb, tyre_stiffness_N_per_m=float(k))
+        return bb, float(v.start_m + model.front_axle_ahead_m(bogie))
     if not isinstance(model, LinearVehicleModel):
         raise ScenarioError(
             f"vehicle.kind = {v.kind!r}: the back-calculation needs a linear vehicle with "
@@ -108,7 +128,7 @@ def back_calculate_record(
         A bad record (:func:`vbi.track.backcalc_record.read_record`).
     """
     params, front = bogie_from_scenario(scenario, bogie)
-    cols = default_columns(bogie)
+    cols = default_columns(bogie, kinds.get_kind(scenario.vehicle.kind).multibody)
     cols = (bogie_column or cols[0], floor_column or cols[1])
     record = read_record(
         record_path,

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 
 from bridges.straddle_beam import StraddleBeamSection
 from vbi.config import ScenarioError
+from vbi.track.backcalc import BogieBounce
 from vehicles.straddle_seed000_vertical import StraddleSeed000Parameters
 from vehicles.tyre_parameters import EST as _EST
 from vehicles.tyre_parameters import param as _p
@@ -281,3 +282,22 @@ class Seed000Parameters:
         """Static load of one driving tyre [N]: a bogie carries half the car body and itself on
         its four driving tyres (air springs at the bogie centre, axles at ``+-s_D``)."""
         return 0.25 * (0.5 * self.body_mass_kg + self.bogie_mass_kg) * gravity_mps2
+
+    def bogie_bounce(self) -> BogieBounce:
+        """The bogies' parameters in seed 000 eq 28 (the back-calculation's bogie)."""
+        return BogieBounce(
+            mass_kg=self.bogie_mass_kg,
+            tyre_stiffness_N_per_m=self.tyre_stiffness_N_per_m,
+            tyre_damping_Ns_per_m=self.tyre_damping_Ns_per_m,
+            air_spring_stiffness_N_per_m=self.air_spring_stiffness_N_per_m,
+            vertical_damping_Ns_per_m=self.vertical().vertical_damping_Ns_per_m,
+            half_wheelbase_m=self.half_wheelbase_m,
+        )
+
+    def front_axle_ahead_m(self, bogie: int) -> float:
+        """Distance of bogie ``bogie``'s (1 front, 2 rear) front axle ahead of the car body's
+        CoM [m] (``vehicle.start_m`` of the 3D car is the car body's CoM)."""
+        if bogie not in (1, 2):
+            raise ScenarioError(f"bogie = {bogie} is not allowed: the car has bogies 1 and 2")
+        sign = 1.0 if bogie == 1 else -1.0
+        return sign * self.half_bogie_distance_m + self.half_wheelbase_m

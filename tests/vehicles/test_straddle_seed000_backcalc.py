@@ -1,0 +1,91 @@
+"""Seed 000's back-calculation (eqs 27-32) with the 3D car (vehicles/straddle_seed000.py).
+
+The round trip of tests/vbi/test_backcalc.py with the multibody car instead of the vertical
+model: the 3D car (FIALA driving tyres, guide and stabilizing tyres, air springs, lateral
+dampers) runs at 40 km/h on straight track over a known US-level profile (a measured-profile
+CSV, one for the left and right driving tyres as seed 000 sec. 3 assumes) on very stiff spans;
+its logged bogie and floor accelerations are written as a record and back-calculated through
+:func:`vbi.backcalc_scenario.back_calculate_record` with the bogie of the scenario's
+parameters (``Seed000Parameters.bogie_bounce``). The recovered profile is compared with the
+known one under the front axle after the same band-pass and resampling: one-third-octave
+levels over 0.5-10 Hz and the correlation of the time histories. The issue's ceilings: 2 dB,
+correlation 0.9.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vbi.backcalc_scenario import back_calculate_record, bogie_from_scenario
+from vbi.scenario import load_scenario
+from vbi.simulate import simulate
+from vehicles.straddle_seed000_params import Seed000Parameters
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "vbi"))
+import test_backcalc as tb  # noqa: E402  (the round trip's profile, reference and comparison)
+
+EXAMPLE = (
+    Path(__file__).resolve().parents[2] / "vbi" / "examples" / "straddle_seed000_3d_us5_40kmh.toml"
+)
+START_M = -15.0  # car body's CoM; the straight runs from -100 m
+DURATION_S = 20.0  # 14 s of profile after the 3 s trims
+
+
+def _scenario(profile_csv: Path):
+    # very stiff spans (E x 100, one mode each): the running surface is the irregularity; no
+    # side-face profile (the back-calculation neglects the guide tyres, seed 000 sec. 3)
+    return load_scenario(EXAMPLE).replace(
+        **{
+            "irregularity.kind": "measured",
+            "irregularity.file": str(profile_csv),
+            "irregularity.lateral_psd": "",
+            "bridge.n_modes": 6,
+            "bridge.youngs_modulus_Pa": 3.5e12,
+            "simulation.time_step_s": 2e-3,
+            "simulation.duration_s": DURATION_S,
+            "vehicle.start_m": START_M,
+        }
+    )
+
+
+def test_bogie_from_the_3d_scenario_is_the_vertical_models(tmp_path):
+    # eq 28's bogie of the 3D car equals the vertical model's (one parameter source), and its
+    # front axle is s_b + s_D ahead of the car body's CoM (vehicle.start_m of the 3D car)
+    p = Seed000Parameters()
+    scenario = load_scenario(EXAMPLE)
+    vertical = load_scenario(EXAMPLE.with_name("straddle_seed000_us5_40kmh.toml"))
+    bb, front = bogie_from_scenario(scenario)
+    bv, _ = bogie_from_scenario(vertical)
+    assert bb == bv
+    assert front == pytest.approx(-15.0 + p.half_bogie_distance_m + p.half_wheelbase_m)
+    _, rear = bogie_from_scenario(scenario, bogie=2)
+    assert rear == pytest.approx(-15.0 - p.half_bogie_distance_m + p.half_wheelbase_m)
+
+
+@pytest.mark.slow  # a 20 s run of the 3D car each, about 12 s wall
+@pytest.mark.parametrize("psd", ["us_level_4", "us_level_5", "us_level_6"])
+def test_round_trip_through_the_3d_car(tmp_path, psd, capsys):
+    # Measured (20 s records, 3 s trims, eps = 0.03; levels 4 / 5 / 6): corr 0.9989 / 0.9992 /
+    # 0.9990; band levels within 0.14 / 0.10 / 0.18 dB but the one-third octaves at the comb's
+    # zero V / (4 s_D) = 3.7 Hz (-0.29 +0.24 / -0.17 / -0.50 dB: a wavelength of twice the
+    # wheelbase pitches the bogie, eq 28 cannot see it). Allowed: 3x the worst outside the
+    # notch (0.55 dB, 1 - corr 0.0034), the issue's 2 dB in it.
+    path, profile = tb._profile_csv(tmp_path, psd, int(psd[-1]))
+    scenario = _scenario(path)
+    data = simulate(scenario=scenario).data
+    record = tmp_path / "record.csv"
+    data.to_csv(record, index_label="time_s")
+    res = back_calculate_record(record, scenario)
+    _, front = bogie_from_scenario(scenario)
+    ref = tb._reference(profile, data, res, front)
+    corr, db = tb._compare(res.elevation_m, ref, res.rate_hz)
+    with capsys.disabled():
+        print(f"\n3D car, {psd}: corr {corr:.5f}, dB {np.round(db, 2)}")
+    notch = tb._notch_band(res)
+    assert np.all(np.abs(db[notch]) < 2.0)
+    assert np.max(np.abs(np.delete(db, notch))) < 0.55
+    assert corr > 0.9966

@@ -162,6 +162,15 @@ class IrregularityConfig:
     lateral_psd: str = value(
         "PSD of the side faces' lateral (alignment) profile, 3D vehicles only; '' for none", ""
     )
+    lateral_same_left_right: bool | None = value(
+        "one side-face profile for both faces (a pure alignment of the beam); false: independent "
+        "left and right faces (seed 000 eq 22's z_GLe, z_GRe) even when the running surfaces "
+        "share one profile; default: same_left_right",
+        None,
+    )
+    lateral_seed: int | None = value(
+        "random seed of the side-face profiles; default seed + 2000029", None, ge=0
+    )
     seed: int = value("random seed of the phases", 1, ge=0)
     wavelength_min_m: float = positive("shortest wavelength [m]", 1.0)
     wavelength_max_m: float = positive("longest wavelength [m]", 80.0)
@@ -388,6 +397,12 @@ def validate(scenario: Scenario) -> None:
                 f"irregularity.lateral_psd = {irr.lateral_psd!r} needs a 3D vehicle with side "
                 f"faces (vehicle.kind in {sorted(kinds.multibody_kinds())}); got vehicle.kind = "
                 f"{v.kind!r}"
+            )
+    for key in ("lateral_same_left_right", "lateral_seed"):
+        if getattr(irr, key) is not None and not (irr.kind == "psd" and irr.lateral_psd):
+            raise ScenarioError(
+                f"irregularity.{key} = {getattr(irr, key)!r} applies to the side faces' "
+                "generated profile: set irregularity.kind = 'psd' and irregularity.lateral_psd"
             )
     if irr.kind == "measured" and irr.lateral_psd:
         raise ScenarioError(

@@ -92,19 +92,23 @@ def build_irregularity(
         start_m=start_m,
     )
 
-    def pair(psd: str, seed: int):
+    def pair(psd: str, seed: int, same: bool):
         left = _scaled(irr.generate_profile(psd, seed=seed, **kwargs), cfg.scale)
         right = (
             left
-            if cfg.same_left_right
+            if same
             else _scaled(irr.generate_profile(psd, seed=seed + 1_000_003, **kwargs), cfg.scale)
         )
         return left, right
 
-    left, right = pair(cfg.psd, cfg.seed)
+    left, right = pair(cfg.psd, cfg.seed, cfg.same_left_right)
     lat_left = lat_right = None
     if cfg.lateral_psd:
-        lat_left, lat_right = pair(cfg.lateral_psd, cfg.seed + 2_000_029)
+        lat_same = cfg.same_left_right
+        if cfg.lateral_same_left_right is not None:
+            lat_same = cfg.lateral_same_left_right
+        lat_seed = cfg.seed + 2_000_029 if cfg.lateral_seed is None else cfg.lateral_seed
+        lat_left, lat_right = pair(cfg.lateral_psd, lat_seed, lat_same)
     return irr.TrackIrregularity(
         vertical_left=left, vertical_right=right, lateral_left=lat_left, lateral_right=lat_right
     )

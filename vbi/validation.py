@@ -399,7 +399,13 @@ def _check_irregularity(
             f"{top:.4g} m, half the length of the run's profile ({length:.4g} m)"
         )
     sides = 1 if irr.same_left_right else 2
-    return int(length / irr.spacing_m + 1) * sides * (2 if irr.lateral_psd else 1)
+    faces = 0
+    if irr.lateral_psd:
+        same = irr.same_left_right
+        if irr.lateral_same_left_right is not None:
+            same = irr.lateral_same_left_right
+        faces = 1 if same else 2
+    return int(length / irr.spacing_m + 1) * (sides + faces)
 
 
 def _check_vehicle_model(scenario: Scenario, prepared: Any) -> None:

@@ -31,6 +31,8 @@ MULTIBODY_KEYS = frozenset(
         "track",
         "irregularity",
         "irregularity.lateral_psd",
+        "irregularity.lateral_same_left_right",
+        "irregularity.lateral_seed",
         "simulation.steady_start",
     }
 )

@@ -43,6 +43,7 @@ def _scenario(profile_csv: Path):
             "irregularity.kind": "measured",
             "irregularity.file": str(profile_csv),
             "irregularity.lateral_psd": "",
+            "irregularity.lateral_same_left_right": None,
             "bridge.n_modes": 6,
             "bridge.youngs_modulus_Pa": 3.5e12,
             "simulation.time_step_s": 2e-3,

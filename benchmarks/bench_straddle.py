@@ -1,9 +1,13 @@
-"""Benchmark: the seed 001 straddle monorail car on case A2 (issue 14).
+"""Benchmark: the seed 001 straddle monorail car on case A2, and seed 000's (issue 14).
 
 ``straddle_seed001_a2``: the single-axle-bogie car (AW2, C2 driving tyres), 30 km/h over the
 R = 100 m, 9 % line of prestressed concrete spans (30 analytic modes), ISO 8608 grade A
 running surfaces and side faces, RK3 at a fixed 2 ms, logged at 200 Hz, for the example's
 16 s (``--duration`` overrides).
+
+``--car seed000``: ``straddle_seed000_3d_us5_40kmh``, seed 000's double-axle-bogie car in 3D
+(FIALA driving tyres) at 40 km/h over six 25 m spans (36 modes), US level 5 running surface and
+ISO 8608 grade A faces, RK3 at a fixed 1 ms, for the example's 15.6 s.
 
 Prints the machine's core count and load, the continuous states, the microseconds per
 whole-Diagram derivative (``CalcTimeDerivatives`` with a new time and state each call; the
@@ -12,7 +16,8 @@ time), and the run's derivative evaluations and real-time factor (wall time over
 time, and the same in CPU time: the machine is shared, wall time includes other people's
 load).
 
-Run: ``python benchmarks/bench_straddle.py [--duration S] [--calls 300] [--repeats 5]``.
+Run: ``python benchmarks/bench_straddle.py [--car seed001|seed000] [--duration S] [--calls 300]
+[--repeats 5]``.
 """
 
 from __future__ import annotations
@@ -32,7 +37,11 @@ from vbi.diagram import build_coupled_model  # noqa: E402
 from vbi.scenario import load_scenario  # noqa: E402
 from vbi.simulate import run  # noqa: E402
 
-EXAMPLE = ROOT / "vbi" / "examples" / "straddle_seed001_a2.toml"
+EXAMPLES = {
+    "seed001": ROOT / "vbi" / "examples" / "straddle_seed001_a2.toml",
+    "seed000": ROOT / "vbi" / "examples" / "straddle_seed000_3d_us5_40kmh.toml",
+}
+EXAMPLE = EXAMPLES["seed001"]
 
 
 def derivative_cost_us(model, calls: int, repeats: int) -> tuple[float, float]:
@@ -56,11 +65,13 @@ def derivative_cost_us(model, calls: int, repeats: int) -> tuple[float, float]:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--car", choices=tuple(EXAMPLES), default="seed001", help="which example")
     ap.add_argument("--duration", type=float, default=None, help="simulated time [s]")
     ap.add_argument("--calls", type=int, default=300)
     ap.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args(argv)
-    scenario = load_scenario(EXAMPLE)
+    scenario = load_scenario(EXAMPLES[args.car])
+    print(f"example {EXAMPLES[args.car].stem}")
     if args.duration is not None:
         scenario = scenario.replace(**{"simulation.duration_s": args.duration})
     print(f"cores {os.cpu_count()}, load average {os.getloadavg()[0]:.2f}")

@@ -10,7 +10,8 @@ the package's FIALA law: seed 000 eqs 15-21), four guide tyres on the side faces
 the car body and each bogie (seed 000 eqs 13, 24, 25):
 
 * two air springs at ``(0, +-l_S, h_Sb)`` of the bogie (``LinearBushingRollPitchYaw``:
-  vertical ``K_S``, ``C_S``; lateral ``K_Sy``, ``C_Sy``; a longitudinal shear stiffness);
+  vertical ``K_S``, ``C_S``; lateral ``K_Sy``, ``C_Sy``; longitudinal a shear stiffness of
+  its own and ``C_Sy``);
 * two lateral shock absorbers at ``(0, +-l_V, h_V)``: lateral damping ``C_V cos a`` and
   vertical ``C_V sin a`` (as eqs 13 and 24 write the inclined damper);
 * a traction link at the bogie CoM (longitudinal; seed 000 leaves the longitudinal equations
@@ -19,7 +20,9 @@ the car body and each bogie (seed 000 eqs 13, 24, 25):
 In the vertical plane (bounce and pitch of the three bodies) the car is the vertical model of
 :mod:`vehicles.straddle_seed000_vertical` with the same parameters
 (:class:`~vehicles.straddle_seed000_params.Seed000Parameters` shares them):
-``tests/vehicles/test_straddle_seed000.py`` compares the two mode tables.
+``tests/vehicles/test_straddle_seed000.py`` compares the two mode tables, and
+``tests/vehicles/test_straddle_seed000_linear.py`` Drake's linearization with the elements of
+seed 000 eqs 13-25.
 
 Tyre order: ``bogie1_`` then ``bogie2_`` tyres of :func:`vehicles.straddle_bogie.straddle_tyre_set`
 (``drive1_left``, ``drive1_right``, ``drive2_left``, ``drive2_right``, ``steer1_*``,

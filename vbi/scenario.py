@@ -171,6 +171,12 @@ class IrregularityConfig:
     lateral_seed: int | None = value(
         "random seed of the side-face profiles; default seed + 2000029", None, ge=0
     )
+    stabilizing_psd: str = value(
+        "PSD of the lower side faces' lateral profile (the straddle stabilizing tyres' faces, "
+        "seed 000 eq 22's z_SLe, z_SRe; seed lateral seed + 3000017, left/right as the faces); "
+        "'' : they share the guide faces' profiles",
+        "",
+    )
     seed: int = value("random seed of the phases", 1, ge=0)
     wavelength_min_m: float = positive("shortest wavelength [m]", 1.0)
     wavelength_max_m: float = positive("longest wavelength [m]", 80.0)
@@ -398,8 +404,17 @@ def validate(scenario: Scenario) -> None:
                 f"faces (vehicle.kind in {sorted(kinds.multibody_kinds())}); got vehicle.kind = "
                 f"{v.kind!r}"
             )
-    for key in ("lateral_same_left_right", "lateral_seed"):
-        if getattr(irr, key) is not None and not (irr.kind == "psd" and irr.lateral_psd):
+    if irr.stabilizing_psd and irr.stabilizing_psd not in psd_names():
+        raise ScenarioError(
+            f"irregularity.stabilizing_psd = {irr.stabilizing_psd!r} is not a known PSD: use one "
+            "of " + ", ".join(psd_names())
+        )
+    for key, unset in (
+        ("lateral_same_left_right", None),
+        ("lateral_seed", None),
+        ("stabilizing_psd", ""),
+    ):
+        if getattr(irr, key) != unset and not (irr.kind == "psd" and irr.lateral_psd):
             raise ScenarioError(
                 f"irregularity.{key} = {getattr(irr, key)!r} applies to the side faces' "
                 "generated profile: set irregularity.kind = 'psd' and irregularity.lateral_psd"

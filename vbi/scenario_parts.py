@@ -102,15 +102,22 @@ def build_irregularity(
         return left, right
 
     left, right = pair(cfg.psd, cfg.seed, cfg.same_left_right)
-    lat_left = lat_right = None
+    lat_left = lat_right = low_left = low_right = None
     if cfg.lateral_psd:
         lat_same = cfg.same_left_right
         if cfg.lateral_same_left_right is not None:
             lat_same = cfg.lateral_same_left_right
         lat_seed = cfg.seed + 2_000_029 if cfg.lateral_seed is None else cfg.lateral_seed
         lat_left, lat_right = pair(cfg.lateral_psd, lat_seed, lat_same)
+        if cfg.stabilizing_psd:
+            low_left, low_right = pair(cfg.stabilizing_psd, lat_seed + 3_000_017, lat_same)
     return irr.TrackIrregularity(
-        vertical_left=left, vertical_right=right, lateral_left=lat_left, lateral_right=lat_right
+        vertical_left=left,
+        vertical_right=right,
+        lateral_left=lat_left,
+        lateral_right=lat_right,
+        lower_lateral_left=low_left,
+        lower_lateral_right=low_right,
     )
 
 

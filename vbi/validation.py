@@ -404,7 +404,7 @@ def _check_irregularity(
         same = irr.same_left_right
         if irr.lateral_same_left_right is not None:
             same = irr.lateral_same_left_right
-        faces = 1 if same else 2
+        faces = (1 if same else 2) * (2 if irr.stabilizing_psd else 1)
     return int(length / irr.spacing_m + 1) * (sides + faces)
 
 

@@ -33,6 +33,7 @@ MULTIBODY_KEYS = frozenset(
         "irregularity.lateral_psd",
         "irregularity.lateral_same_left_right",
         "irregularity.lateral_seed",
+        "irregularity.stabilizing_psd",
         "simulation.steady_start",
     }
 )

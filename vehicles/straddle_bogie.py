@@ -178,6 +178,7 @@ def straddle_tyre_set(
         normal_sign=np.asarray(sign),
         side=np.asarray(side),
         slip=(role == DRIVE) & slip,
+        lower_face=role == STAB,
     )
     return StraddleTyres(tyres, role)
 
@@ -203,6 +204,7 @@ def stack_tyre_sets(sets: Sequence[StraddleTyres]) -> StraddleTyres:
                 "normal_sign",
                 "side",
                 "slip",
+                "lower_face",
             )
         },
     )

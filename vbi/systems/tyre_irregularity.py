@@ -1,10 +1,11 @@
 """Irregularity of every tyre's surface from one table lookup (the contact's hot path).
 
 The contact shifts a running surface along ``u_c`` by the vertical profile of the tyre's side
-and a side face along ``n_c`` by the lateral profile (:mod:`vbi.systems.tyre_contact`). Through
-the :class:`~vbi.systems.tyre_set.Irregularity` interface that is two calls per evaluation
-(running-surface tyres, side-face tyres), each evaluating and merging the left and right
-profiles. :class:`TyreIrregularity` does the same for a
+and a side face along ``n_c`` by the lateral profile (a lower face, ``TyreSet.lower_face``, by
+its own ``lower_lateral`` profile if the irregularity has one; :mod:`vbi.systems.tyre_contact`).
+Through the :class:`~vbi.systems.tyre_set.Irregularity` interface that is a call per surface
+kind and evaluation (running-surface, side-face, lower-face tyres), each evaluating and
+merging the left and right profiles. :class:`TyreIrregularity` does the same for a
 :class:`~vbi.track.irregularity.TrackIrregularity` of piecewise-linear
 :class:`~vbi.track.profile.Profile` samples in one pass over all tyres: the samples and slopes
 of the profiles in use are concatenated once into one table, every tyre keeps the constants of
@@ -38,11 +39,14 @@ class TyreIrregularity:
     def __init__(self, irregularity: Irregularity, tyres: TyreSet) -> None:
         self.irregularity, self.tyres = irregularity, tyres
         run = tyres.surface == RUNNING
+        lower = ~run & tyres.lower_face
+        lower_fn = getattr(irregularity, "lower_lateral", irregularity.lateral)
         self._groups = tuple(
             (idx, tyres.side[idx], fn)
             for idx, fn in (
                 (np.flatnonzero(run), irregularity.vertical),
-                (np.flatnonzero(~run), irregularity.lateral),
+                (np.flatnonzero(~run & ~lower), irregularity.lateral),
+                (np.flatnonzero(lower), lower_fn),
             )
             if idx.size
         )
@@ -115,9 +119,12 @@ def _table(irregularity: Irregularity, tyres: TyreSet) -> tuple[np.ndarray, ...]
     if not isinstance(irregularity, TrackIrregularity):
         return None
     run = tyres.surface == RUNNING
+    own_lower = irregularity.has_lower_faces
     chosen = []
-    for r, side in zip(run.tolist(), tyres.side.tolist(), strict=True):
-        kind = "vertical" if r else "lateral"
+    for r, side, low in zip(
+        run.tolist(), tyres.side.tolist(), tyres.lower_face.tolist(), strict=True
+    ):
+        kind = "vertical" if r else ("lower_lateral" if low and own_lower else "lateral")
         profile = getattr(irregularity, f"{kind}_{'left' if side == 0 else 'right'}")
         if profile is not None and not isinstance(profile, Profile):
             return None

@@ -65,6 +65,10 @@ class TyreSet:
     slip : ndarray of bool, (nt,)
         True for tyres with slip forces (driving tyres); False for radial-only tyres (guide and
         stabilizing tyres).
+    lower_face : ndarray of bool, (nt,), optional
+        True for side-face tyres on the lower face's profile (the stabilizing tyres of a
+        straddle bogie: ``TrackIrregularity.lower_lateral``); default False (the face's
+        profile, ``lateral``).
     """
 
     names: tuple[str, ...]
@@ -77,6 +81,7 @@ class TyreSet:
     normal_sign: np.ndarray
     side: np.ndarray
     slip: np.ndarray
+    lower_face: np.ndarray = False
 
     def __post_init__(self) -> None:
         n = len(self.names)
@@ -88,6 +93,7 @@ class TyreSet:
         put(self, "normal_sign", _arr(self.normal_sign, n))
         put(self, "side", _arr(self.side, n, int))
         put(self, "slip", _arr(self.slip, n, bool))
+        put(self, "lower_face", _arr(self.lower_face, n, bool))
         for key in ("centre_m", "axis"):
             v = np.array(np.broadcast_to(np.asarray(getattr(self, key), float), (n, 3)))
             if key == "axis":

@@ -308,6 +308,10 @@ class TrackIrregularity:
     ----------
     vertical_left, vertical_right, lateral_left, lateral_right : Profile or None
         Profiles along the arc length; ``None`` means zero (smooth).
+    lower_lateral_left, lower_lateral_right : Profile or None
+        Lateral profiles of the lower side faces (a straddle beam's stabilizing-tyre faces, seed
+        000 eq 22's ``z_SLe``, ``z_SRe``); both ``None``: the lower faces are the ``lateral``
+        profiles (one profile per face).
 
     Notes
     -----
@@ -319,9 +323,18 @@ class TrackIrregularity:
     vertical_right: Profile | None = None
     lateral_left: Profile | None = None
     lateral_right: Profile | None = None
+    lower_lateral_left: Profile | None = None
+    lower_lateral_right: Profile | None = None
 
     def __post_init__(self) -> None:
-        for key in ("vertical_left", "vertical_right", "lateral_left", "lateral_right"):
+        for key in (
+            "vertical_left",
+            "vertical_right",
+            "lateral_left",
+            "lateral_right",
+            "lower_lateral_left",
+            "lower_lateral_right",
+        ):
             value = getattr(self, key)
             if value is not None and not isinstance(value, Profile):
                 raise ValueError(f"{key} must be a Profile or None; got {type(value).__name__}")
@@ -362,6 +375,20 @@ class TrackIrregularity:
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Lateral irregularity [m] and its slope dy/ds [-] at ``s`` [m] on ``side``."""
         return self._pair(self.lateral_left, self.lateral_right, s, side)
+
+    @property
+    def has_lower_faces(self) -> bool:
+        """True if the lower faces have profiles of their own."""
+        return self.lower_lateral_left is not None or self.lower_lateral_right is not None
+
+    def lower_lateral(
+        self, s: ArrayLike, side: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Lateral irregularity [m] and slope [-] of the lower side faces (:meth:`lateral`
+        when they have no profiles of their own)."""
+        if not self.has_lower_faces:
+            return self.lateral(s, side)
+        return self._pair(self.lower_lateral_left, self.lower_lateral_right, s, side)
 
     @classmethod
     def zero(cls) -> TrackIrregularity:

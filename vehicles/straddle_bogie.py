@@ -16,6 +16,10 @@ the stabilizing-tyre positions and height, radii and preloads. Positions are in 
 body frame (origin at its centre of mass, ``x`` forward, ``y`` left, ``z`` up); heights of the
 tyre centres are given relative to that origin.
 
+The stabilizing tyres are marked ``TyreSet.lower_face``: on a track irregularity with lower-face
+profiles of their own (``TrackIrregularity.lower_lateral_*``, seed 000 eq 22's ``z_SLe``) they
+follow those, else their face's profile.
+
 Tyre names per bogie: ``drive{a}_{left|right}`` (axle ``a`` from the front), ``steer{k}_{side}``
 and ``stab{k}_{side}``, prefixed by the bogie's tag.
 

@@ -164,3 +164,34 @@ def test_wrong_bogie_parameters_match_measurably_worse(runs, key, factor, capsys
         )
     assert worst_wrong > max(2.0, 6 * worst_right)
     assert c_wrong < c_right
+
+
+@pytest.mark.slow  # shares the level-5 run
+def test_3d_car_moves_as_the_vertical_model_on_the_same_profile(runs, capsys):
+    # The two models of the same car (one parameter source) on the same running surface: the
+    # vertical model by lsim on a rigid track (tests/vbi/test_backcalc.py's route), its front
+    # axle where the 3D car's is. The bogie bounce obeys eq 28 in both: measured corr 0.99972,
+    # bands within 0.12 dB. The floor over the bogie carries the car body's pitch, 2.1 % lower
+    # in 3D (the traction links and the air springs' shear drag the bogies along, see
+    # test_straddle_seed000.py), most visible where the floor's bounce and pitch parts nearly
+    # cancel (2-4 Hz): corr 0.9977, bands within 1.04 dB. Allowed: 3x.
+    scenario, profile, data, _ = runs("us_level_5")
+    p = Seed000Parameters()
+    front = START_M + p.half_bogie_distance_m + p.half_wheelbase_m
+    vertical = tb._scenario(Path(scenario.irregularity.file), start_m=front).replace(
+        **{"simulation.duration_s": DURATION_S}
+    )
+    ref = tb._run_rigid(vertical, profile)
+    skip = 200  # the first second: the vertical model starts from rest 5 s early, the 3D car
+    # from its static equilibrium at t = 0
+    for col, ref_col, max_db, min_corr in (
+        (COLUMNS[0], tb.BOGIE_COL, 0.36, 0.9991),
+        (COLUMNS[1], tb.FLOOR_COL, 3.1, 0.993),
+    ):
+        a, b = data[col].to_numpy(), ref[ref_col].to_numpy()
+        n = min(a.size, b.size)
+        corr, db = tb._compare(a[skip:n], b[skip:n], 200.0)
+        with capsys.disabled():
+            print(f"\n3D vs vertical, {col}: corr {corr:.5f}, dB {np.round(db, 2)}")
+        assert np.max(np.abs(db)) < max_db
+        assert corr > min_corr

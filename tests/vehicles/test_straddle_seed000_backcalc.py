@@ -174,7 +174,7 @@ def test_3d_car_moves_as_the_vertical_model_on_the_same_profile(runs, capsys):
     # bands within 0.12 dB. The floor over the bogie carries the car body's pitch, 2.1 % lower
     # in 3D (the traction links and the air springs' shear drag the bogies along, see
     # test_straddle_seed000.py), most visible where the floor's bounce and pitch parts nearly
-    # cancel (2-4 Hz): corr 0.9977, bands within 1.04 dB. Allowed: 3x.
+    # cancel (1.8-2.2 and 2.8-3.5 Hz): corr 0.9977, bands within 1.04 dB. Allowed: 3x.
     scenario, profile, data, _ = runs("us_level_5")
     p = Seed000Parameters()
     front = START_M + p.half_bogie_distance_m + p.half_wheelbase_m

@@ -31,6 +31,9 @@ MULTIBODY_KEYS = frozenset(
         "track",
         "irregularity",
         "irregularity.lateral_psd",
+        "irregularity.lateral_same_left_right",
+        "irregularity.lateral_seed",
+        "irregularity.stabilizing_psd",
         "simulation.steady_start",
     }
 )

@@ -98,6 +98,23 @@ def test_quasi_static_curving_side_tyres_carry_the_unbalanced_load(arc, load):
     assert side["steering"] * side["stabilizing"] < 0.0
 
 
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 14 states the steering tyres alone carry m (V^2/R cos - g sin); measured at "
+    "A2/AW2: steering -17.3 kN, stabilizing +11.7 kN against -5.6 kN required: the "
+    "stabilizing tyres take the roll couple of the car body riding 0.07-0.1 m inside the "
+    "centreline on the chord (estimated side-tyre heights and preloads), so only the sum holds",
+)
+def test_quasi_static_curving_steering_tyres_alone_carry_the_unbalanced_load(arc):
+    p = Seed001Parameters(load="AW2")
+    v = 30.0 / 3.6  # seed 001 case A2
+    car, d, ctx = _car(arc, p, speed_mps=v)
+    solve_steady_motion(d, ctx, motion=MultibodyMotion(car))
+    side = _side_load(car, ctx)
+    required = p.total_mass_kg * (v * v / R * math.cos(GAMMA) - G * math.sin(GAMMA))
+    assert side["steering"] == pytest.approx(required, rel=0.02)  # the issue's 2 %
+
+
 def test_zero_net_lateral_load_at_the_balancing_speed(arc):
     p = Seed001Parameters()
     v = math.sqrt(G * R * math.tan(GAMMA))  # seed 001 eq 17: 9.40 m/s = 33.8 km/h

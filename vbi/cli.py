@@ -237,13 +237,24 @@ def _cmd_vehicle_modes(args: argparse.Namespace) -> int:
     # lazy: the subcommands import drake and the package on demand (fast --help, psd)
     import pandas as pd
 
+    from vbi.linearize import scenario_modes
+    from vbi.overrides import apply_overrides, parse_overrides
     from vehicles.modes import train_modes
 
-    if args.cars < 1:
-        raise SystemExit(f"vbi: --cars {args.cars}: must be at least 1")
-    table = train_modes(n_cars=args.cars, load=args.load, max_frequency_hz=args.max_frequency)
+    if args.max_frequency <= 0:
+        raise SystemExit(f"vbi: --max-frequency {args.max_frequency:g}: must be above 0 Hz")
+    if args.scenario is not None:
+        _, scenario = _read_scenario(args.scenario)
+        scenario = apply_overrides(scenario, parse_overrides(args.set or []))
+        table = scenario_modes(scenario, max_frequency_hz=args.max_frequency)
+        title = f"{scenario.name} ({scenario.vehicle.kind}) on a rigid track"
+    else:
+        if args.cars < 1:
+            raise SystemExit(f"vbi: --cars {args.cars}: must be at least 1")
+        table = train_modes(n_cars=args.cars, load=args.load, max_frequency_hz=args.max_frequency)
+        title = f"suspended monorail, {args.cars} car(s), {args.load} load"
     cols = [c for c in ("frequency_hz", "damping_ratio", "description", "share") if c in table]
-    print(f"vbi: suspended monorail, {args.cars} car(s), {args.load} load: natural modes")
+    print(f"vbi: {title}: natural modes up to {args.max_frequency:g} Hz")
     with pd.option_context("display.width", 160, "display.max_colwidth", 70):
         print(table[cols].round(3).to_string())
     if args.out:
@@ -413,10 +424,17 @@ def build_parser() -> argparse.ArgumentParser:
     vsub = veh.add_subparsers(dest="vehicle_command", metavar="ACTION", required=True)
     vm = vsub.add_parser(
         "modes",
-        help="natural frequencies and mode descriptions of the suspended monorail train",
-        description="Linearize the suspended monorail train at static equilibrium on a rigid "
-        "straight track and print its natural frequencies, damping ratios and mode "
-        "descriptions (the seed 003 Table 2 analog).",
+        help="natural frequencies and mode descriptions of a scenario's vehicle",
+        description="Linearize a vehicle at static equilibrium on a rigid straight track and "
+        "print its natural frequencies, damping ratios and mode descriptions: the vehicle of "
+        "SCENARIO (any kind: the linearized Diagram of vbi.linearize), or without SCENARIO "
+        "the suspended monorail train of --cars and --load (the seed 003 Table 2 analog).",
+    )
+    vm.add_argument(
+        "scenario", nargs="?", help="scenario TOML file or bundled example name (optional)"
+    )
+    vm.add_argument(
+        "--set", action="append", metavar="KEY=VALUE", help="override a scenario key (SCENARIO)"
     )
     vm.add_argument("--cars", type=int, default=1, help="cars in the train (default 1)")
     vm.add_argument("--load", choices=("empty", "normal"), default="normal", help="load case")

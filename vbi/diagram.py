@@ -164,7 +164,7 @@ def build_coupled_model(
         if handles.irregularity_input is not None:
             builder.ExportInput(handles.irregularity_input, "irregularity")
         elif handles.interface == "3d" and handles.deck_kinematics is not None:
-            surface_shift = _surface_shift_input(builder, handles, setup.alignment, v_cfg)
+            surface_shift = _surface_shift_input(builder, handles, setup.alignment, v_cfg, reach)
         else:
             raise ScenarioError(
                 f"vehicle.kind = {v_cfg.kind!r} takes no irregularity input: the "
@@ -206,7 +206,7 @@ def build_coupled_model(
     )
 
 
-def _surface_shift_input(builder: DiagramBuilder, handles: VehicleHandles, alignment, v_cfg):
+def _surface_shift_input(builder: DiagramBuilder, handles: VehicleHandles, alignment, v_cfg, reach):
     """The irregularity of a 3D (tyre) kind as the exported input ``"irregularity"``.
 
     Input ``[r (nt), r' (nt)]``: the shift of each tyre's surface, along the vertical for a
@@ -229,7 +229,11 @@ def _surface_shift_input(builder: DiagramBuilder, handles: VehicleHandles, align
             "irregularity input cannot be placed on its deck kinematics"
         )
     nt = tyres.n
-    s_grid = np.linspace(v_cfg.start_m - 200.0, v_cfg.start_m + 200.0, 801)
+    # where the tyres stand in the linearization (the vehicle does not travel): its reach about
+    # start_m, one metre more each way
+    s_grid = np.linspace(
+        v_cfg.start_m - reach.behind_m - 1.0, v_cfg.start_m + reach.ahead_m + 1.0, 401
+    )
     if alignment is not None and np.any(np.abs(alignment.cant(s_grid)) > 1e-12):
         raise ScenarioError(
             "the track is canted near the vehicle: the 3D irregularity input (a deck motion "

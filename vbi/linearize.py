@@ -62,6 +62,7 @@ __all__ = [
     "linearize_scenario",
     "mode_table",
     "response_spectrum",
+    "scenario_modes",
     "select_outputs",
 ]
 
@@ -419,3 +420,48 @@ def mode_table(lin: LinearizedScenario, **kwargs) -> pd.DataFrame:
         kwargs.setdefault("kinds", layout.kinds)
         kwargs.setdefault("cars", layout.car_of)
     return vehicle_modes(second, **kwargs)
+
+
+def scenario_modes(scenario: Scenario, *, max_frequency_hz: float = 25.0) -> pd.DataFrame:
+    """Natural modes of the scenario's vehicle on a rigid track, at its static equilibrium.
+
+    Multibody kinds: :func:`mode_table` (frequency, damping ratio, description and energy
+    shares of :func:`vehicles.modes.vehicle_modes`). Linear kinds: the eigenvalues ``lambda``
+    of the linearized Diagram's ``A``, one row per oscillatory pair (``Im lambda > 0``):
+    ``frequency_hz = |lambda| / 2 pi`` (undamped), ``damping_ratio = -Re lambda / |lambda|``
+    and, as description, the vehicle DOF with the largest share of the mode's displacement.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    max_frequency_hz : float
+        Highest frequency listed [Hz].
+
+    Returns
+    -------
+    pandas.DataFrame
+        Indexed by mode number from 1, by increasing frequency.
+    """
+    lin = linearize_scenario(scenario, deck="rigid")
+    if getattr(lin.model.vehicle_model, "plant", None) is not None:
+        return mode_table(lin, max_frequency_hz=max_frequency_hz)
+    a = lin.state_space.a
+    lam, vec = np.linalg.eig(a)
+    keep = (lam.imag > 1e-9 * np.abs(lam)) & (np.abs(lam) / _TWO_PI <= max_frequency_hz)
+    lam, vec = lam[keep], vec[:, keep]
+    order = np.argsort(np.abs(lam))
+    lam, vec = lam[order], vec[:, order]
+    n = a.shape[0] // 2  # [q; v]: the positions first
+    names = lin.state_names[:n]
+    share = np.abs(vec[:n]) ** 2
+    share /= share.sum(axis=0, keepdims=True)
+    table = pd.DataFrame(
+        {
+            "frequency_hz": np.abs(lam) / _TWO_PI,
+            "damping_ratio": -lam.real / np.abs(lam),
+            "description": [names[k] for k in np.argmax(share, axis=0)],
+            "share": share.max(axis=0),
+        },
+        index=pd.RangeIndex(1, lam.size + 1, name="mode"),
+    )
+    return table

@@ -136,11 +136,17 @@ class ContactConfig:
         None,
         gt=0.0,
     )
+    tyre_quadratic_stiffness_N_per_m2: float | None = value(
+        "driving-tyre quadratic radial stiffness k2 of tyre_model 'linear' / 'fiala', "
+        "F = k d + k2 d^2 [N/m^2] (the IWTCM's: 2.91e8); default 0 (sms_train, bogie_3d)",
+        None,
+    )
     wheel_out_of_round: list[dict[str, Any]] = value(
-        "linear vehicles: out-of-round wheels, each {wheel = contact name, order = n (integer "
-        ">= 1), amplitude_m = a (>= 0), phase_rad = phi (default 0)}: a radius deviation "
-        "a cos(n x / R + phi) under that wheel, x the distance rolled, R "
-        "vehicle.parameters.wheel_radius_m",
+        "linear vehicles and the tyred 3D kinds (sms_train, bogie_3d): out-of-round wheels or "
+        "tyres, each {wheel = contact or tyre name, order = n (integer >= 1), amplitude_m = a "
+        "(>= 0), phase_rad = phi (default 0)}: a radius deviation a cos(n x / R + phi) under "
+        "that wheel, x the distance rolled, R vehicle.parameters.wheel_radius_m (a tyre's own "
+        "radius)",
         [],
     )
     wheel_flats: list[dict[str, Any]] = value(
@@ -161,6 +167,21 @@ class IrregularityConfig:
     psd: str = value("PSD name (see `vbi psd`)", "fra_class_5")
     lateral_psd: str = value(
         "PSD of the side faces' lateral (alignment) profile, 3D vehicles only; '' for none", ""
+    )
+    lateral_same_left_right: bool | None = value(
+        "one side-face profile for both faces (a pure alignment of the beam); false: independent "
+        "left and right faces (seed 000 eq 22's z_GLe, z_GRe) even when the running surfaces "
+        "share one profile; default: same_left_right",
+        None,
+    )
+    lateral_seed: int | None = value(
+        "random seed of the side-face profiles; default seed + 2000029", None, ge=0
+    )
+    stabilizing_psd: str = value(
+        "PSD of the lower side faces' lateral profile (the straddle stabilizing tyres' faces, "
+        "seed 000 eq 22's z_SLe, z_SRe; seed lateral seed + 3000017, left/right as the faces); "
+        "'' : they share the guide faces' profiles",
+        "",
     )
     seed: int = value("random seed of the phases", 1, ge=0)
     wavelength_min_m: float = positive("shortest wavelength [m]", 1.0)
@@ -389,6 +410,21 @@ def validate(scenario: Scenario) -> None:
                 f"faces (vehicle.kind in {sorted(kinds.multibody_kinds())}); got vehicle.kind = "
                 f"{v.kind!r}"
             )
+    if irr.stabilizing_psd and irr.stabilizing_psd not in psd_names():
+        raise ScenarioError(
+            f"irregularity.stabilizing_psd = {irr.stabilizing_psd!r} is not a known PSD: use one "
+            "of " + ", ".join(psd_names())
+        )
+    for key, unset in (
+        ("lateral_same_left_right", None),
+        ("lateral_seed", None),
+        ("stabilizing_psd", ""),
+    ):
+        if getattr(irr, key) != unset and not (irr.kind == "psd" and irr.lateral_psd):
+            raise ScenarioError(
+                f"irregularity.{key} = {getattr(irr, key)!r} applies to the side faces' "
+                "generated profile: set irregularity.kind = 'psd' and irregularity.lateral_psd"
+            )
     if irr.kind == "measured" and irr.lateral_psd:
         raise ScenarioError(
             f"irregularity.lateral_psd = {irr.lateral_psd!r} applies to irregularity.kind = "
@@ -409,7 +445,7 @@ def validate(scenario: Scenario) -> None:
             f"(at most {1 / sim.time_step_s:g} Hz)"
         )
     _check_kind_keys(scenario, kind)
-    if c.wheel_out_of_round or c.wheel_flats:  # a kind that reads them: linear vehicles
+    if c.wheel_out_of_round or c.wheel_flats:  # a kind that reads them (linear, tyred 3D)
         parse_wheel_defects(
             c.wheel_out_of_round, c.wheel_flats, prepared.contact_names, prepared.wheel_radius_m
         )

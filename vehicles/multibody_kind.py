@@ -31,8 +31,18 @@ MULTIBODY_KEYS = frozenset(
         "track",
         "irregularity",
         "irregularity.lateral_psd",
+        "irregularity.lateral_same_left_right",
+        "irregularity.lateral_seed",
+        "irregularity.stabilizing_psd",
         "simulation.steady_start",
     }
+)
+
+
+#: read by the multibody kinds with the tyre effects (``tyre_effects=True``): out-of-round
+#: tyres and a quadratic radial stiffness of the linear and FIALA tyres
+TYRE_EFFECT_KEYS = frozenset(
+    {"contact.wheel_out_of_round", "contact.tyre_quadratic_stiffness_N_per_m2"}
 )
 
 
@@ -93,6 +103,7 @@ def multibody_kind(
     reach: Callable[[Any], tuple[float, float]],
     n_dofs: Callable[[Any], int] | None = None,
     default_tyre_model: str = "iwtcm",
+    tyre_effects: bool = False,
 ) -> VehicleKind:
     """The :class:`VehicleKind` of a multibody vehicle.
 
@@ -117,10 +128,20 @@ def multibody_kind(
         validation pass, before the plant is built).
     default_tyre_model : str
         ``contact.tyre_model`` when the scenario leaves it unset.
+    tyre_effects : bool
+        ``add`` takes ``wheel_out_of_round`` (the ``contact.wheel_out_of_round`` tables, tyre
+        names as ``wheel``: :mod:`vbi.systems.tyre_defects`) and ``radial_quadratic_N_per_m2``
+        (``contact.tyre_quadratic_stiffness_N_per_m2``); the kind then reads those keys.
     """
 
     def build(builder: DiagramBuilder, setup: VehicleSetup) -> VehicleHandles:
         tyre_model, stiffness = tyre_model_from_config(setup.contact, default_tyre_model)
+        extra = {}
+        if tyre_effects and setup.contact.wheel_out_of_round:
+            extra["wheel_out_of_round"] = list(setup.contact.wheel_out_of_round)
+        k2 = getattr(setup.contact, "tyre_quadratic_stiffness_N_per_m2", None)
+        if tyre_effects and k2 is not None:
+            extra["radial_quadratic_N_per_m2"] = float(k2)
         vehicle = add(
             builder,
             setup.alignment,
@@ -131,6 +152,7 @@ def multibody_kind(
             radial_stiffness_N_per_m=stiffness,
             irregularity=setup.irregularity,
             gravity_mps2=setup.gravity_mps2,
+            **extra,
         )
         c = vehicle.contact
         return VehicleHandles(
@@ -158,6 +180,6 @@ def multibody_kind(
         reach=kind_reach,
         needs_alignment=True,
         multibody=True,
-        scenario_keys=MULTIBODY_KEYS,
+        scenario_keys=MULTIBODY_KEYS | TYRE_EFFECT_KEYS if tyre_effects else MULTIBODY_KEYS,
         n_dofs=n_dofs,
     )

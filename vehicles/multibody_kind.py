@@ -104,6 +104,7 @@ def multibody_kind(
     n_dofs: Callable[[Any], int] | None = None,
     default_tyre_model: str = "iwtcm",
     tyre_effects: bool = False,
+    summary: Callable[[Any, Any], dict[str, float]] | None = None,
 ) -> VehicleKind:
     """The :class:`VehicleKind` of a multibody vehicle.
 
@@ -132,6 +133,9 @@ def multibody_kind(
         ``add`` takes ``wheel_out_of_round`` (the ``contact.wheel_out_of_round`` tables, tyre
         names as ``wheel``: :mod:`vbi.systems.tyre_defects`) and ``radial_quadratic_N_per_m2``
         (``contact.tyre_quadratic_stiffness_N_per_m2``); the kind then reads those keys.
+    summary : callable, optional
+        ``summary(data, vehicle) -> dict``: the kind's own summary quantities
+        (:attr:`VehicleKind.summary`; default none).
     """
 
     def build(builder: DiagramBuilder, setup: VehicleSetup) -> VehicleHandles:
@@ -182,4 +186,5 @@ def multibody_kind(
         multibody=True,
         scenario_keys=MULTIBODY_KEYS | TYRE_EFFECT_KEYS if tyre_effects else MULTIBODY_KEYS,
         n_dofs=n_dofs,
+        **({"summary": summary} if summary is not None else {}),
     )

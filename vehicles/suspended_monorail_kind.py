@@ -9,6 +9,7 @@ from vbi.config import choice, value
 from vehicles.multibody_kind import multibody_kind
 from vehicles.suspended_monorail_four_link import HANGER_MODELS
 from vehicles.suspended_monorail_params import LOAD_CASES, SMSParameters
+from vehicles.suspended_monorail_summary import train_summary
 from vehicles.suspended_monorail_train import add_train
 from vehicles.suspended_monorail_tyres import train_tyres
 
@@ -66,4 +67,5 @@ KIND = multibody_kind(
     _reach,
     n_dofs=lambda p: 40 * p.n_cars,  # vehicles.suspended_monorail: 40 DOF per car
     tyre_effects=True,
+    summary=train_summary,  # car-body lateral displacement, driving-tyre load imbalance
 )

@@ -1,5 +1,6 @@
-"""Seed 001's trends on the rigid rubber-tyred bogie, from the study files under studies/
-(issue 12 part 4; on the straddle monorail once that vehicle exists).
+"""Seed 001's trends on the rigid rubber-tyred bogie, from the rigid-bogie study files under
+studies/ (issue 12 part 4; the straddle car's runs of studies/seed001_*.toml are in
+tests/vehicles/test_straddle_seed001_trends.py).
 
 - Curve radius (studies/seed001_radius_bogie.toml, shortened to 50, 100, 170 m and 3.5 s): the
   lateral acceleration grows as the radius falls, at the centripetal acceleration of steady

@@ -4,17 +4,19 @@ the paper states (Tables 5-7, Figure 15) asserted in its direction, and those th
 not reproduce as strict xfails with the measured values.
 
 Outputs: the car-body floor accelerations, the car body's roll and pitch accelerations, the
-car body's roll angle (its swing on the pendulum suspension: the lateral displacement of the
-car body relative to the bogies), the spread of the driving-tyre radial forces (largest minus
-smallest over all tyres and the run: on the curve, the left/right unbalanced loading) and
+paper's car-body lateral displacement (``car_body_max_abs_lateral_displacement_m``: the peak
+offset of the car-body CoM from its bogies' chord, its swing on the suspension) and left/right
+driving-tyre load imbalance (``driving_tyre_max_load_imbalance``: per bogie |F_L - F_R| /
+(F_L + F_R), peak over the run and the bogies; vehicles/suspended_monorail_summary.py) and
 the bridge's mid-span responses.
 
 Measured (2026-12-16, the full studies):
 
-- driving-tyre lateral distance 0.4, 0.5, 0.6, 0.7 m: force spread 23277, 19860, 17932,
-  16777 N; floor lateral 0.7464 .. 0.7449 m/s^2; roll angle 0.0598 .. 0.0593 rad; bridge
-  within 0.2 % (vertical displacement), 0.9 % (lateral), 2 % and 2.7 % (accelerations); the
-  floor vertical acceleration rises 0.1324 .. 0.1346 m/s^2 (the paper: falls);
+- driving-tyre lateral distance 0.4, 0.5, 0.6, 0.7 m: the former stand-in, the spread of all
+  driving-tyre forces, 23277, 19860, 17932, 16777 N; floor lateral 0.7464 .. 0.7449 m/s^2;
+  roll angle 0.0598 .. 0.0593 rad; bridge within 0.2 % (vertical displacement), 0.9 %
+  (lateral), 2 % and 2.7 % (accelerations); the floor vertical acceleration rises 0.1324 ..
+  0.1346 m/s^2 (the paper: falls);
 - secondary vertical stiffness 0.15 .. 0.4 MN/m: floor vertical 0.1301 .. 0.1406 m/s^2, pitch
   0.0162 .. 0.0187 rad/s^2 (both fall as the stiffness falls, as the paper), roll angle
   0.0633 .. 0.0548 rad (rises as it falls, as the paper); the bridge's vertical acceleration
@@ -24,6 +26,17 @@ Measured (2026-12-16, the full studies):
   0.180 m/s^2 and pitch 0.0175, 0.0135, 0.0172, 0.0205, 0.0260 rad/s^2 (rising with it from
   10 kN s/m, as the paper), roll 0.03048 .. 0.02943 rad/s^2 (falls, as the paper); the floor
   lateral acceleration rises 0.7426 .. 0.7483 m/s^2 (the paper: falls).
+
+The paper's two quantities, measured (2026-12-16) on the three-value runs here:
+
+- tyre half track 0.2, 0.3, 0.35 m: load imbalance 0.2719, 0.1656, 0.1366 (29153, 17734,
+  14646 N: x 0.50 against the moment balance's c_0 / c = 0.57), car-body lateral
+  displacement 0.21771, 0.21734, 0.21724 m (falls, by 0.2 %: the swing is the suspension's,
+  the tyre track only changes the bogie's roll);
+- secondary stiffness 0.15, 0.25, 0.4 MN/m: lateral displacement 0.2320, 0.2173, 0.2003 m
+  (rises as it falls, as the paper), load imbalance 0.131, 0.166, 0.205;
+- secondary damping 10, 20, 30 kN s/m: lateral displacement 0.21733, 0.21740, 0.21752 m,
+  imbalance 0.1648, 0.1662, 0.1676 (no seed 003 claim).
 """
 
 from __future__ import annotations
@@ -43,6 +56,8 @@ FV = "car_body_floor_max_abs_vertical_acceleration_mps2"
 FL = "car_body_floor_max_abs_lateral_acceleration_mps2"
 ROLL = "car_body_max_abs_roll_acceleration_radps2"
 PITCH = "car_body_max_abs_pitch_acceleration_radps2"
+DISP = "car_body_max_abs_lateral_displacement_m"
+IMB = "driving_tyre_max_load_imbalance"
 SWING = "vehicle_car1_body_roll_rad:peak"
 BRIDGE = (
     "bridge_midspan_min_displacement_m",
@@ -71,9 +86,6 @@ def tables(tmp_path_factory):
             short, tmp_path_factory.mktemp(name), backend="processes", workers=2, quiet=True
         )
         assert (table.status == "done").all()
-        table["spread_N"] = (
-            table.driving_tyre_max_radial_force_N - table.driving_tyre_min_radial_force_N
-        )
         out[name] = table
         print(f"\n{name}:\n" + table.drop(columns=["key", "error"]).T.to_string())
     return out
@@ -89,8 +101,9 @@ def _rises(x) -> bool:
 
 def test_a_wider_tyre_track_lowers_the_imbalance_and_the_car_body_swing(tables):
     t = tables["tyre_distance"]
-    assert _falls(t.spread_N) and t.spread_N.iloc[-1] < 0.8 * t.spread_N.iloc[0]
-    assert _falls(t[FL]) and _falls(t[SWING])
+    # measured imbalance 0.272 -> 0.137 (x 0.50), displacement 0.21771 -> 0.21724 m
+    assert _falls(t[IMB]) and t[IMB].iloc[-1] < 0.8 * t[IMB].iloc[0]
+    assert _falls(t[FL]) and _falls(t[DISP])
     # the bridge responses change little: measured spreads 0.2, 0.9, 2.0, 2.7 %; 3x
     for q, tol in zip(BRIDGE, (0.006, 0.027, 0.06, 0.08), strict=True):
         spread = np.ptp(t[q].to_numpy()) / t[q].abs().max()
@@ -110,7 +123,7 @@ def test_a_wider_tyre_track_lowers_the_car_body_vertical_acceleration(tables):
 def test_a_softer_secondary_suspension_lowers_the_vertical_and_raises_the_swing(tables):
     t = tables["secondary_stiffness"]  # stiffness ascending: "falls as it falls" = rises here
     assert _rises(t[FV]) and _rises(t[PITCH])
-    assert _falls(t[SWING])  # the car body's lateral displacement rises as the stiffness falls
+    assert _falls(t[DISP])  # the car body's lateral displacement rises as the stiffness falls
 
 
 @pytest.mark.xfail(
@@ -162,8 +175,16 @@ def test_the_curve_radius_study(tmp_path):
     assert np.all((phi_r < free) & (phi_r > 0.8 * free))
     acc_r = t[FL].to_numpy() * r
     assert np.ptp(acc_r) / acc_r.mean() < 0.01  # 3x the measured 0.3 %
-    spread = (t.driving_tyre_max_radial_force_N - t.driving_tyre_min_radial_force_N).to_numpy()
-    assert _falls(spread)  # the imbalance grows as the radius falls
+    # quasi-static: the swing and the roll moment on the bogies (so the left/right imbalance)
+    # are proportional to the lateral acceleration v^2 / R. Measured (2026-12-16): car-body
+    # lateral displacement x R = 22.625, 22.611, 22.601, 22.598, 22.597 m^2 (0.13 %; d / phi =
+    # 3.64 m, the suspension chain's lever), imbalance x R = 12.21, 12.09, 12.02, 12.03, 12.04 m
+    # (1.6 %)
+    disp_r = t[DISP].to_numpy() * r
+    assert np.ptp(disp_r) / disp_r.mean() < 0.004  # 3x the measured 0.13 %
+    imb_r = t[IMB].to_numpy() * r
+    assert np.ptp(imb_r) / imb_r.mean() < 0.05  # 3x the measured 1.6 %
+    assert _falls(t[IMB])  # the left/right imbalance grows as the radius falls
 
 
 def test_speed_and_payload_in_steady_curving(tmp_path):

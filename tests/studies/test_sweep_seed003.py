@@ -27,16 +27,19 @@ Measured (2026-12-16, the full studies):
   10 kN s/m, as the paper), roll 0.03048 .. 0.02943 rad/s^2 (falls, as the paper); the floor
   lateral acceleration rises 0.7426 .. 0.7483 m/s^2 (the paper: falls).
 
-The paper's two quantities, measured (2026-12-16) on the three-value runs here:
+The paper's two quantities, measured (2026-12-16, the full studies; the three-value runs
+here give the same numbers at their values):
 
-- tyre half track 0.2, 0.3, 0.35 m: load imbalance 0.2719, 0.1656, 0.1366 (29153, 17734,
-  14646 N: x 0.50 against the moment balance's c_0 / c = 0.57), car-body lateral
-  displacement 0.21771, 0.21734, 0.21724 m (falls, by 0.2 %: the swing is the suspension's,
-  the tyre track only changes the bogie's roll);
-- secondary stiffness 0.15, 0.25, 0.4 MN/m: lateral displacement 0.2320, 0.2173, 0.2003 m
-  (rises as it falls, as the paper), load imbalance 0.131, 0.166, 0.205;
-- secondary damping 10, 20, 30 kN s/m: lateral displacement 0.21733, 0.21740, 0.21752 m,
-  imbalance 0.1648, 0.1662, 0.1676 (no seed 003 claim).
+- tyre half track 0.2, 0.25, 0.3, 0.35 m: load imbalance 0.2719, 0.2080, 0.1656, 0.1366
+  (29153, 22282, 17734, 14646 N: x 0.50 from 0.2 to 0.35 m against the moment balance's
+  0.2 / 0.35 = 0.57), car-body lateral displacement 0.21771, 0.21750, 0.21734, 0.21724 m
+  (falls, by 0.2 %: the swing is the suspension's, the tyre track only changes the bogie
+  roll): both as the paper;
+- secondary stiffness 0.15, 0.2, 0.25, 0.3, 0.4 MN/m: lateral displacement 0.2320, 0.2243,
+  0.2173, 0.2111, 0.2003 m (rises as it falls, as the paper), load imbalance 0.131, 0.149,
+  0.166, 0.180, 0.205 (no seed 003 claim);
+- secondary damping 5 .. 30 kN s/m: lateral displacement 0.21732 .. 0.21752 m, imbalance
+  0.1641 .. 0.1676 (no seed 003 claim).
 """
 
 from __future__ import annotations

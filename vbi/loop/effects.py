@@ -53,6 +53,19 @@ EFFECTS = (
 )
 
 
+#: screening starts of a factor on a stiffness or mass that sets a structural frequency:
+#: steps of 1.2 in the factor (about 10 % in the frequency, a quarter-cycle phase drift after
+#: 2.5 cycles), covering frequency changes of -16 % to +20 %
+FREQUENCY_STARTS = (0.7, 0.83, 1.2, 1.44)
+
+
+#: screening starts of the quadratic contact stiffness, in units of ``k1 / d0`` (``d0`` the
+#: static deflection of the linear law): ``k2 = a k1 / d0`` makes the tangent stiffness at the
+#: new static deflection ``k1 sqrt(1 + 4 a)``, so these ``a = (rho^4 - 1) / 4`` step the
+#: contact-resonance frequency by about ``rho = 1.15^j`` (j = 1..5; the suspension neglected)
+CONTACT_STARTS = tuple((1.15 ** (4 * j) - 1.0) / 4.0 for j in range(1, 6))
+
+
 @dataclass(frozen=True)
 class Parameter:
     """A continuous parameter of a candidate.
@@ -69,6 +82,12 @@ class Parameter:
         The value at which the effect is absent (``None``: no null, e.g. a phase).
     per_passage : bool
         One value per passage (a wheel's phase) instead of one shared by all passages.
+    starts : tuple of float
+        Further values the screening tries before its Gauss-Newton step
+        (:func:`vbi.loop.fit.screen`): a parameter that sets a natural frequency shifts the
+        phase of a free vibration by ``2 pi N df/f`` after ``N`` cycles, so the residual is far
+        from quadratic about the null value once that drift nears a quarter cycle, and one step
+        from the null value cannot see the true change.
     """
 
     name: str
@@ -77,6 +96,7 @@ class Parameter:
     start: float
     null: float | None = None
     per_passage: bool = False
+    starts: tuple[float, ...] = ()
 
     @property
     def scale(self) -> float:
@@ -240,7 +260,7 @@ def candidates(
             Candidate(
                 "bridge_properties",
                 what,
-                (Parameter("factor", lo, hi, 1.0, null=1.0),),
+                (Parameter("factor", lo, hi, 1.0, null=1.0, starts=FREQUENCY_STARTS),),
                 lambda v, sc, what=what: {f"bridge.{what}_factor": v["factor"]},
             )
         )
@@ -400,7 +420,16 @@ def _nonlinear_contact(scenario: Scenario, model: LinearVehicleModel) -> Candida
     return Candidate(
         "nonlinear_contact",
         "",
-        (Parameter("k2_N_per_m2", -0.5 * scale, 5.0 * scale, 0.1 * scale, null=0.0),),
+        (
+            Parameter(
+                "k2_N_per_m2",
+                -0.5 * scale,
+                5.0 * scale,
+                0.1 * scale,
+                null=0.0,
+                starts=tuple(a * scale for a in CONTACT_STARTS),
+            ),
+        ),
         overrides,
     )
 

@@ -247,13 +247,41 @@ def bounds(candidate: Candidate, n_passages: int) -> tuple[np.ndarray, np.ndarra
     return np.array([p.lower for p, _ in ent]), np.array([p.upper for p, _ in ent])
 
 
-def screen(obj: Objective, candidate: Candidate, passages: Sequence[int], r_null: np.ndarray):
-    """One Gauss-Newton step from the candidate's start: ``(fraction of the residual explained
-    (of |r_null|^2 less the noise floor), the step's vector, J at the start, r at the
-    start)``."""
+def best_start(
+    obj: Objective, candidate: Candidate, passages: Sequence[int]
+) -> tuple[np.ndarray, Evaluation]:
+    """The candidate's start, or the one of its parameters' further ``starts`` (each tried
+    with the others at their start; all runs at once on the workers) of least ``|r|^2``."""
     n = len(obj.dataset.passages)
+    passages = list(passages)
     x0 = start_vector(candidate, n)
-    ev = obj.evaluate(candidate, x0, passages)
+    trials = [x0]
+    for i, (p, _) in enumerate(layout(candidate, n)):
+        for v in p.starts:
+            x = x0.copy()
+            x[i] = v
+            trials.append(x)
+    if len(trials) == 1:
+        return x0, obj.evaluate(candidate, x0, passages)
+    jobs = [j for x in trials for j in obj.jobs(candidate, x, passages)]
+    data = obj.sim.run(jobs)
+    k = len(passages)
+    best = None
+    for t, x in enumerate(trials):
+        chunk = list(data[t * k : (t + 1) * k])
+        res = obj.residuals(chunk, passages)
+        ev = Evaluation(x, obj.vector(res), res, chunk)
+        if best is None or float(ev.vector @ ev.vector) < float(best[1].vector @ best[1].vector):
+            best = (x, ev)
+    return best
+
+
+def screen(obj: Objective, candidate: Candidate, passages: Sequence[int], r_null: np.ndarray):
+    """One Gauss-Newton step from the candidate's best start (:func:`best_start`):
+    ``(fraction of the residual explained (of |r_null|^2 less the noise floor), the step's
+    vector, J at the start, r at the start)``."""
+    n = len(obj.dataset.passages)
+    x0, ev = best_start(obj, candidate, passages)
     jac = obj.jacobian(candidate, x0, passages, ev.vector)
     lo, hi = bounds(candidate, n)
     dx, *_ = np.linalg.lstsq(jac, -ev.vector, rcond=None)

@@ -129,6 +129,8 @@ EFFECTS = {
         {"vehicle.parameters": {**VP, "body_mass_factor": 1.3}},
         ("vehicle_mass", "body", {"factor": 1.3}),
     ),
+    # measured (2026-12-16): factor 0.79955 (0.06 %), e_all 0.584 -> 0.023 (-96 %); screened
+    # from the start 0.83 of FREQUENCY_STARTS (from 1.0 one step explains 3.7 % only)
     "bridge_stiffness": (
         {"bridge.stiffness_factor": 0.8},
         ("bridge_properties", "stiffness", {"factor": 0.8}),
@@ -165,7 +167,6 @@ EFFECTS = {
 
 #: not reproduced yet (measured 2026-12-16), asserted as the issue states them
 _NOT_YET = {
-    "bridge_stiffness": "the loop names bridge damping first, not the stiffness factor 0.8",
     "nonlinear_contact": "the loop names the front-axle sensor gain first, not k2 (an earlier "
     "revision, screening every candidate, found k2 2.79e8 against 3e8)",
 }

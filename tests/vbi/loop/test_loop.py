@@ -135,6 +135,8 @@ EFFECTS = {
         {"bridge.stiffness_factor": 0.8},
         ("bridge_properties", "stiffness", {"factor": 0.8}),
     ),
+    # measured (2026-12-16): k2 3.0004e8 (0.01 %), e_all 0.618 -> 0.019 (-97 %); screened from
+    # the start 3.84 k1/d0 of CONTACT_STARTS (the contact resonance doubled)
     "nonlinear_contact": (
         {"contact.law": "polynomial", "contact.quadratic_stiffness_N_per_m2": 3e8},
         ("nonlinear_contact", "", {"k2_N_per_m2": 3e8}),
@@ -166,10 +168,7 @@ EFFECTS = {
 
 
 #: not reproduced yet (measured 2026-12-16), asserted as the issue states them
-_NOT_YET = {
-    "nonlinear_contact": "the loop names the front-axle sensor gain first, not k2 (an earlier "
-    "revision, screening every candidate, found k2 2.79e8 against 3e8)",
-}
+_NOT_YET: dict[str, str] = {}
 
 
 def _params(names, not_yet):
@@ -257,7 +256,11 @@ UNKNOWN = {
 
 _UNKNOWN_NOT_YET = {
     "car_body_flexibility": "with the profile unknown, e_all 0.143 is within the clean-data "
-    "level 0.311 of these 8 s records: nothing is added",
+    "level 0.311 of these 8 s records: nothing is added. Measured (2026-12-16): the true model "
+    "(the declared one plus this body mode, the declared profile draw) has e_all 0.147 and "
+    "the weighted band chi-square 170 against 172 for the declared model: on the same draw "
+    "the mode changes body_az band powers by 1.4 dB at most (5.6-7.1 Hz; time-form e_body "
+    "0.105), one profile draw scatters them by 0.4-3 dB, and bridge_az alone keeps e 0.26",
 }
 
 

@@ -3,8 +3,10 @@
 :func:`run_loop` simulates every passage of a dataset with the declared model, measures the
 residual (:mod:`vbi.loop.residual`), reads its signatures (:mod:`vbi.loop.signatures`), ranks
 the catalogue's candidates (:mod:`vbi.loop.effects`) by the fraction of the residual one
-Gauss-Newton step of each explains, fits the best few (:mod:`vbi.loop.fit`) and accepts one
-only when
+Gauss-Newton step of each explains (from the best of its starts: a parameter that sets a
+natural frequency, a bridge stiffness or mass factor or the contact's ``k2``, tries several,
+since one step from its null value cannot see a shifted resonance), fits the best few
+(:mod:`vbi.loop.fit`) and accepts one only when
 
 1. its fit lowers the error of passages it was not fitted on (leave one passage out: the shared
    parameters fitted on the other passages, only the held-out passage's own parameters, such as

@@ -13,10 +13,10 @@ effect                     scenario keys                                 signatu
 wheel_out_of_roundness     contact.wheel_out_of_round                    lines at wheel orders
 wheel_flat                 contact.wheel_flats                           impulsive, all orders
 car_body_flexibility       vehicle.parameters.flexible_body             speed-independent line
-nonlinear_contact          contact.law = polynomial, k2                  (ranked by the fit)
+nonlinear_contact          contact.law = polynomial, k2                  (fit from 6 starts)
 irregularity_level         irregularity.scale                            ratio on every channel
 suspension_change          vehicle.parameters.stiffness/damping_factor   (ranked by the fit)
-bridge_properties          bridge.stiffness_factor, mass_factor, zeta    (ranked by the fit)
+bridge_properties          bridge.stiffness_factor, mass_factor, zeta    (factors: 5 starts)
 vehicle_mass               vehicle.parameters.body_mass_factor           (ranked by the fit)
 sensor                     sensors.gain, sensors.delay_s                 ratio on one channel
 =========================  ===========================================  ======================

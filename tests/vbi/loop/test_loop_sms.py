@@ -95,7 +95,14 @@ def test_sms_tyre_law_is_found_with_its_quadratic_coefficient(tmp_path):
         tmp_path / "tyre", truth=truth, seed=1, tyre_model="fiala", tyre_stiffness_N_per_m=2.8e6
     )
     report = _loop(root)
-    _assert_found(report, "nonlinear_contact", "driving tyres", {"k2_N_per_m2": IWTCM_K2_N_PER_M2})
+    _assert_found(
+        report,
+        "nonlinear_contact",
+        "driving tyres",
+        {"k2_N_per_m2": IWTCM_K2_N_PER_M2},
+        rel=1.5e-3,  # measured 5e-4
+        after=0.01,
+    )
 
 
 @pytest.mark.slow

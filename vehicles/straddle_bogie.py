@@ -37,6 +37,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bridges.straddle_beam import StraddleBeamSection
+from vbi.config import ScenarioError
 from vbi.contact.fiala import FialaParameters
 from vbi.contact.radial import IWTCM_K1_N_PER_M, IWTCM_K2_N_PER_M2, RadialLaw
 from vbi.systems.tyre_set import FACE, RUNNING, TyreLaws, TyreSet
@@ -255,3 +257,36 @@ def straddle_tyre_laws(
     return TyreLaws(
         radial=tuple(laws), fiala=fiala, slip_model="linear" if tyre_model == "linear" else "fiala"
     )
+
+
+def check_side_tyres(params, faces: dict[str, float]) -> None:
+    """Check a straddle car's side tyres against its track beam (for the parameter classes).
+
+    Parameters
+    ----------
+    params
+        A parameter dataclass with ``beam_width_m``, ``beam_depth_m`` and, for each name of
+        ``faces``, ``<name>_radius_m``, ``<name>_preload_N`` and ``<name>_stiffness_N_per_m``.
+    faces : dict of str to float
+        Tyre set name -> depth of its contact below the beam's top [m].
+
+    Raises
+    ------
+    ScenarioError
+        A tyre set off the beam's side face (:meth:`StraddleBeamSection.check_face_height`),
+        or a preload deflection not below the tyre's radius.
+    """
+    section = StraddleBeamSection(width_m=params.beam_width_m, depth_m=params.beam_depth_m)
+    for name, depth in faces.items():
+        try:
+            section.check_face_height(f"vehicle.parameters ({name} tyres)", depth)
+        except ValueError as exc:
+            raise ScenarioError(str(exc)) from None
+    for name in faces:
+        r = getattr(params, f"{name}_radius_m")
+        d = getattr(params, f"{name}_preload_N") / getattr(params, f"{name}_stiffness_N_per_m")
+        if d >= r:
+            raise ScenarioError(
+                f"vehicle.parameters.{name}_preload_N: preload deflection {d:.4g} m must be "
+                f"below the {name}-tyre radius {r} m"
+            )

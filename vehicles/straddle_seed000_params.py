@@ -36,9 +36,9 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-from bridges.straddle_beam import StraddleBeamSection
 from vbi.config import ScenarioError
 from vbi.track.backcalc import BogieBounce
+from vehicles.straddle_bogie import check_side_tyres
 from vehicles.straddle_seed000_vertical import StraddleSeed000Parameters
 from vehicles.tyre_parameters import EST as _EST
 from vehicles.tyre_parameters import param as _p
@@ -210,24 +210,14 @@ class Seed000Parameters:
     )
 
     def __post_init__(self) -> None:
-        section = StraddleBeamSection(width_m=self.beam_width_m, depth_m=self.beam_depth_m)
         h = self.bogie_cg_below_top_m
-        for name, depth in (
-            ("guide", h - self.guide_above_bogie_m),
-            ("stabilizing", h + self.stabilizing_below_bogie_m),
-        ):
-            try:
-                section.check_face_height(f"vehicle.parameters ({name} tyres)", depth)
-            except ValueError as exc:
-                raise ScenarioError(str(exc)) from None
-        for name in ("guide", "stabilizing"):
-            r = getattr(self, f"{name}_radius_m")
-            d = getattr(self, f"{name}_preload_N") / getattr(self, f"{name}_stiffness_N_per_m")
-            if d >= r:
-                raise ScenarioError(
-                    f"vehicle.parameters.{name}_preload_N: preload deflection {d:.4g} m must be "
-                    f"below the {name}-tyre radius {r} m"
-                )
+        check_side_tyres(
+            self,
+            {
+                "guide": h - self.guide_above_bogie_m,
+                "stabilizing": h + self.stabilizing_below_bogie_m,
+            },
+        )
 
     @classmethod
     def source(cls, name: str) -> str:

@@ -31,8 +31,8 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-from bridges.straddle_beam import StraddleBeamSection
 from vbi.config import ScenarioError
+from vehicles.straddle_bogie import check_side_tyres
 from vehicles.tyre_parameters import EST as _EST
 from vehicles.tyre_parameters import param as _p
 
@@ -197,23 +197,13 @@ class Seed001Parameters:
                 f"vehicle.parameters.load = {self.load!r} is not allowed: use one of "
                 f"{tuple(LOAD_MASS_KG)}"
             )
-        section = StraddleBeamSection(width_m=self.beam_width_m, depth_m=self.beam_depth_m)
-        for name, depth in (
-            ("steering", -self.bogie_cg_height_m),
-            ("stabilizing", self.stabilizing_below_cg_m - self.bogie_cg_height_m),
-        ):
-            try:
-                section.check_face_height(f"vehicle.parameters ({name} tyres)", depth)
-            except ValueError as exc:
-                raise ScenarioError(str(exc)) from None
-        for name in ("steering", "stabilizing"):
-            r = getattr(self, f"{name}_radius_m")
-            d = getattr(self, f"{name}_preload_N") / getattr(self, f"{name}_stiffness_N_per_m")
-            if d >= r:
-                raise ScenarioError(
-                    f"vehicle.parameters.{name}_preload_N: preload deflection {d:.4g} m must be "
-                    f"below the {name}-tyre radius {r} m"
-                )
+        check_side_tyres(
+            self,
+            {
+                "steering": -self.bogie_cg_height_m,
+                "stabilizing": self.stabilizing_below_cg_m - self.bogie_cg_height_m,
+            },
+        )
 
     @classmethod
     def source(cls, name: str) -> str:

@@ -159,6 +159,7 @@ def half_car_scenario(*, profile: str = "profile.csv", n_modes: int = 6) -> dict
                 "contact_offsets_m": [0.0, 10.0],
                 "contact_names": ["front", "rear"],
                 "wheel_radius_m": 0.5,
+                "sensors": {"body_centre": [1.0, 0.0, 0.0, 0.0]},
             },
         },
         "contact": {"law": "linear", "stiffness_N_per_m": 3e6, "damping_Ns_per_m": 12000.0},
@@ -168,7 +169,7 @@ def half_car_scenario(*, profile: str = "profile.csv", n_modes: int = 6) -> dict
 
 #: the channels of the synthetic half-car datasets: (name, model column, noise_rms)
 HALF_CAR_CHANNELS = (
-    ("body_az", "vehicle_body_z_acceleration_mps2", 0.01),
+    ("body_az", "vehicle_sensor_body_centre_acceleration_mps2", 0.01),
     ("axle_az", "vehicle_axle_front_z_acceleration_mps2", 0.01),
     ("bridge_az", "bridge_span1_midspan_acceleration_mps2", 0.01),
     ("bridge_uz", "bridge_span1_midspan_displacement_m", 1e-6),

@@ -3,10 +3,11 @@ effect and sensor noise (issue 15); the loop is given only the declared part.
 
 Each dataset: the two-axle half car of ``vbi.loop.synthetic.half_car_scenario`` on a 25 m
 simply supported beam, three passages at 40, 50 and 60 km/h over a measured FRA class 5
-profile, channels body and front-axle acceleration, bridge mid-span acceleration and
-displacement with noise 0.01 m/s^2 and 1e-6 m. What the issue asks of each effect: the right
-effect named first, integer parameters exactly, continuous ones within 10 %, the
-noise-weighted residual over all channels down by at least 70 %.
+profile, channels the car-body accelerometer at the body centre (a named sensor: the rigid
+bounce, plus the bending mode when the truth has one), front-axle acceleration, bridge mid-span
+acceleration and displacement with noise 0.01 m/s^2 and 1e-6 m. What the issue asks of each
+effect: the right effect named first, integer parameters exactly, continuous ones within 10 %,
+the noise-weighted residual over all channels down by at least 70 %.
 """
 
 from __future__ import annotations
@@ -154,6 +155,7 @@ EFFECTS = {
                 },
             }
         },
+        # measured (2026-12-16, seed 11): 6.9995 Hz, 1999.9 kg, e_all 0.433 -> 0.020
         ("car_body_flexibility", "body", {"frequency_hz": 7.0, "modal_mass_kg": 2000.0}),
     ),
     "wheel_flat": (
@@ -254,14 +256,10 @@ UNKNOWN = {
 }
 
 
-_UNKNOWN_NOT_YET = {
-    "car_body_flexibility": "with the profile unknown, e_all 0.143 is within the clean-data "
-    "level 0.311 of these 8 s records: nothing is added. Measured (2026-12-16): the true model "
-    "(the declared one plus this body mode, the declared profile draw) has e_all 0.147 and "
-    "the weighted band chi-square 170 against 172 for the declared model: on the same draw "
-    "the mode changes body_az band powers by 1.4 dB at most (5.6-7.1 Hz; time-form e_body "
-    "0.105), one profile draw scatters them by 0.4-3 dB, and bridge_az alone keeps e 0.26",
-}
+#: measured (2026-12-16), seed 21, records on profile draw 1003, the declared PSD draw 1:
+#: car_body_flexibility 7.097 Hz (+1.4 %), modal mass 2186 kg (+9 %), e_all 0.382 -> 0.151
+#: (-60 %; body_az 0.714 -> 0.120, bridge_az stays 0.26: one profile draw against another)
+_UNKNOWN_NOT_YET: dict[str, str] = {}
 
 
 @pytest.mark.slow

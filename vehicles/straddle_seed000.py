@@ -38,21 +38,25 @@ References
 from __future__ import annotations
 
 import math
+from functools import partial
+from typing import Any
 
 import numpy as np
 from pydrake.multibody.tree import LinearBushingRollPitchYaw
 from pydrake.systems.framework import DiagramBuilder
 
 from vbi.contact.fiala import FialaParameters
-from vbi.track.geometry import Alignment, Straight
-from vehicles import modes
+from vbi.track.geometry import Alignment
 from vehicles.straddle_bogie import (
     StraddleBogieLayout,
-    stack_tyre_sets,
-    straddle_tyre_laws,
-    straddle_tyre_set,
 )
-from vehicles.straddle_car import CarBodies, StraddleCar, add_straddle_car, car_plant
+from vehicles.straddle_car import CarBodies, StraddleCar
+from vehicles.straddle_design import (
+    StraddleCarDesign,
+    add_designed_car,
+    designed_car_at_rest,
+    designed_car_modes,
+)
 from vehicles.straddle_seed000_params import Seed000Parameters
 from vehicles.suspended_monorail_bodies import offset_frame
 
@@ -137,28 +141,30 @@ def add_suspension(bodies: CarBodies, p: Seed000Parameters) -> None:
         )
 
 
-def car_bodies(
-    p: Seed000Parameters, gravity_mps2: float = 9.81, driving_stiffness_N_per_m=None
-) -> CarBodies:
-    """The plant (not finalized) of the car body, the two bogies and the suspension, with the
-    static sags of the bodies for the Newton start."""
-    sb = p.half_bogie_distance_m
-    bodies = car_plant(
+def design(p: Seed000Parameters) -> StraddleCarDesign:
+    """The car of ``p`` in the shared builder's terms (:mod:`vehicles.straddle_design`)."""
+    return StraddleCarDesign(
+        name="seed000",
+        params=p,
         car_body_mass_kg=p.body_mass_kg,
         car_body_inertia_kg_m2=p.body_inertia_kg_m2,
-        car_body_height_m=p.body_cg_height_m,
+        car_body_cg_height_m=p.body_cg_height_m,
         bogie_mass_kg=p.bogie_mass_kg,
         bogie_inertia_kg_m2=p.bogie_inertia_kg_m2,
-        bogie_height_m=p.bogie_cg_height_m,
-        bogie_x_m=(sb, -sb),
-        gravity_mps2=gravity_mps2,
+        bogie_cg_height_m=p.bogie_cg_height_m,
+        bogie_half_distance_m=p.half_bogie_distance_m,
+        total_mass_kg=p.total_mass_kg,
+        spring_vertical_stiffness_N_per_m=p.air_spring_stiffness_N_per_m,
+        driving_stiffness_N_per_m=p.tyre_stiffness_N_per_m,
+        driving_damping_Ns_per_m=p.tyre_damping_Ns_per_m,
+        steering_damping_Ns_per_m=p.guide_damping_Ns_per_m,
+        stabilizing_damping_Ns_per_m=p.stabilizing_damping_Ns_per_m,
+        floor_offset_m=p.floor_height_m - p.body_cg_height_m,
+        layout=bogie_layout(p),
+        fiala=fiala_parameters(p),
+        driving_tyre_static_load_N=p.driving_tyre_static_load_N,
+        add_suspension=partial(add_suspension, p=p),
     )
-    add_suspension(bodies, p)
-    k = driving_stiffness_N_per_m or p.tyre_stiffness_N_per_m
-    tyre = p.driving_tyre_static_load_N(gravity_mps2) / k
-    spring = p.body_mass_kg * gravity_mps2 / (4.0 * p.air_spring_stiffness_N_per_m)
-    bodies.sag_m = {"car_body": tyre + spring, **{b.name(): tyre for b in bodies.bogies}}
-    return bodies
 
 
 def add_seed000_car(
@@ -166,82 +172,19 @@ def add_seed000_car(
     alignment: Alignment,
     params: Seed000Parameters | None = None,
     *,
-    speed_mps: float,
-    start_m: float,
     tyre_model: str = "fiala",
-    radial_stiffness_N_per_m: float | None = None,
-    irregularity=None,
-    gravity_mps2: float = 9.81,
-    servo_frequency_hz: float = 1.0,
-    reference_height_m: float = 0.0,
-    driving_slip: bool = True,
+    **kw: Any,
 ) -> StraddleCar:
-    """Add seed 000's car and its tyre contact to ``builder``.
+    """Add the seed 000 car and its tyre contact to ``builder``.
 
-    Parameters
-    ----------
-    builder : DiagramBuilder
-    alignment : Alignment
-        Track-beam centreline on the running surface (with cant).
-    params : Seed000Parameters, optional
-    speed_mps : float
-        Prescribed forward speed [m/s] of the car body.
-    start_m : float
-        Arc length of the car body's CoM at ``t = 0`` [m].
-    tyre_model : str
-        ``"fiala"`` (default: constant radial stiffness ``K_D``, FIALA side forces as seed 000
-        eqs 15-21), ``"linear"`` or ``"iwtcm"`` (:func:`vehicles.straddle_bogie.
-        straddle_tyre_laws`).
-    radial_stiffness_N_per_m : float, optional
-        Driving-tyre radial stiffness [N/m] (default ``params.tyre_stiffness_N_per_m``).
-    irregularity : TrackIrregularity, optional
-        Running-surface (vertical, left/right) and side-face (lateral) profiles.
-    gravity_mps2 : float
-    servo_frequency_hz : float
-        Speed servo on the car body, with the car's total mass [Hz].
-    reference_height_m : float
-        Height of the bridge's modal reference line above the running surface [m].
-    driving_slip : bool
-        ``False``: no slip forces on the driving tyres (radial only).
+    :func:`vehicles.straddle_design.add_designed_car` of :func:`design` (``params`` default
+    ``Seed000Parameters()``), with its keywords (``speed_mps``, ``start_m``,
+    ``radial_stiffness_N_per_m``, ``irregularity``, ``gravity_mps2``, ``servo_frequency_hz``,
+    ``reference_height_m``, ``driving_slip``). ``tyre_model``: ``"fiala"`` (constant radial
+    stiffness ``K_D``, FIALA side forces as seed 000 eqs 15-21), ``"linear"`` or ``"iwtcm"``.
     """
     p = params or Seed000Parameters()
-    k = radial_stiffness_N_per_m or p.tyre_stiffness_N_per_m
-    bodies = car_bodies(p, gravity_mps2, k)
-    layout = bogie_layout(p)
-    tyres = stack_tyre_sets(
-        [
-            straddle_tyre_set(layout, carrier=i, prefix=f"bogie{i + 1}_", slip=driving_slip)
-            for i in range(2)
-        ]
-    )
-    laws = straddle_tyre_laws(
-        tyres,
-        layout,
-        tyre_model=tyre_model,
-        driving_stiffness_N_per_m=k,
-        driving_damping_Ns_per_m=p.tyre_damping_Ns_per_m,
-        steering_damping_Ns_per_m=p.guide_damping_Ns_per_m,
-        stabilizing_damping_Ns_per_m=p.stabilizing_damping_Ns_per_m,
-        fiala=fiala_parameters(p),
-    )
-    return add_straddle_car(
-        builder,
-        bodies,
-        alignment,
-        tyres,
-        laws,
-        mass_kg=p.total_mass_kg,
-        speed_mps=speed_mps,
-        start_m=start_m,
-        tyre_model=tyre_model,
-        irregularity=irregularity,
-        gravity_mps2=gravity_mps2,
-        servo_frequency_hz=servo_frequency_hz,
-        reference_height_m=reference_height_m,
-        floor_offset_m=p.floor_height_m - p.body_cg_height_m,
-        name="seed000",
-        params=p,
-    )
+    return add_designed_car(builder, alignment, design(p), tyre_model=tyre_model, **kw)
 
 
 def equilibrium_car(
@@ -252,24 +195,15 @@ def equilibrium_car(
     driving_slip: bool = False,
 ):
     """The car at rest at its static equilibrium on a straight rigid track (200 m, the car
-    body at 100 m): ``(car, diagram, root_context)``."""
-    al = Alignment([Straight(200.0)], start_xyz_m=(-100.0, 0.0, 0.0))
-    b = DiagramBuilder()
-    car = add_seed000_car(
-        b,
-        al,
-        params,
-        speed_mps=0.0,
-        start_m=100.0,
+    body at 100 m): ``(car, diagram, root_context)``
+    (:func:`vehicles.straddle_design.designed_car_at_rest`)."""
+    return designed_car_at_rest(
+        design(params or Seed000Parameters()),
+        tyre_model="fiala",
         radial_stiffness_N_per_m=radial_stiffness_N_per_m,
         gravity_mps2=gravity_mps2,
         driving_slip=driving_slip,
     )
-    d = b.Build()
-    ctx = d.CreateDefaultContext()
-    car.set_pose_on_track(ctx)
-    car.static_equilibrium(d, ctx)
-    return car, d, ctx
 
 
 def mode_table(
@@ -279,13 +213,13 @@ def mode_table(
     gravity_mps2: float = 9.81,
     max_frequency_hz: float = 25.0,
 ):
-    """Natural modes of the car at its static equilibrium on a straight rigid track.
-
-    :func:`vehicles.modes.linearize` (Drake's linearization with the tyres' tangents, no slip
-    forces) and :func:`vehicles.modes.vehicle_modes`: one row per mode with its frequency [Hz],
-    modal damping ratio and description.
-    """
-    car, _, ctx = equilibrium_car(
-        params, radial_stiffness_N_per_m=radial_stiffness_N_per_m, gravity_mps2=gravity_mps2
+    """Natural modes of the car at its static equilibrium on a straight rigid track, with its
+    default ``"fiala"`` tyres (:func:`vehicles.straddle_design.designed_car_modes`): one row
+    per mode with its frequency [Hz], modal damping ratio and description."""
+    return designed_car_modes(
+        design(params or Seed000Parameters()),
+        tyre_model="fiala",
+        radial_stiffness_N_per_m=radial_stiffness_N_per_m,
+        gravity_mps2=gravity_mps2,
+        max_frequency_hz=max_frequency_hz,
     )
-    return modes.vehicle_modes(modes.linearize(car, ctx), max_frequency_hz=max_frequency_hz)

@@ -28,20 +28,24 @@ References
 
 from __future__ import annotations
 
+from functools import partial
+from typing import Any
+
 import numpy as np
 from pydrake.multibody.tree import LinearBushingRollPitchYaw
 from pydrake.systems.framework import DiagramBuilder
 
 from vbi.contact.fiala import FialaParameters
-from vbi.track.geometry import Alignment, Straight
-from vehicles import modes
+from vbi.track.geometry import Alignment
 from vehicles.straddle_bogie import (
     StraddleBogieLayout,
-    stack_tyre_sets,
-    straddle_tyre_laws,
-    straddle_tyre_set,
 )
-from vehicles.straddle_car import CarBodies, StraddleCar, add_straddle_car, car_plant
+from vehicles.straddle_car import CarBodies, StraddleCar
+from vehicles.straddle_design import (
+    StraddleCarDesign,
+    add_designed_car,
+    designed_car_modes,
+)
 from vehicles.straddle_seed001_params import Seed001Parameters
 from vehicles.suspended_monorail_bodies import offset_frame
 
@@ -119,28 +123,30 @@ def add_hourglass_springs(bodies: CarBodies, p: Seed001Parameters) -> None:
         )
 
 
-def car_bodies(
-    p: Seed001Parameters, gravity_mps2: float = 9.81, driving_stiffness_N_per_m=None
-) -> CarBodies:
-    """The plant (not finalized) of the car body, the two bogies and the hourglass springs,
-    with the static sags of the bodies for the Newton start."""
-    lx = p.bogie_half_distance_m
-    bodies = car_plant(
+def design(p: Seed001Parameters) -> StraddleCarDesign:
+    """The car of ``p`` in the shared builder's terms (:mod:`vehicles.straddle_design`)."""
+    return StraddleCarDesign(
+        name="seed001",
+        params=p,
         car_body_mass_kg=p.car_body_mass_kg,
         car_body_inertia_kg_m2=p.car_body_inertia_kg_m2,
-        car_body_height_m=p.car_body_cg_height_m,
+        car_body_cg_height_m=p.car_body_cg_height_m,
         bogie_mass_kg=p.bogie_mass_kg,
         bogie_inertia_kg_m2=p.bogie_inertia_kg_m2,
-        bogie_height_m=p.bogie_cg_height_m,
-        bogie_x_m=(lx, -lx),
-        gravity_mps2=gravity_mps2,
+        bogie_cg_height_m=p.bogie_cg_height_m,
+        bogie_half_distance_m=p.bogie_half_distance_m,
+        total_mass_kg=p.total_mass_kg,
+        spring_vertical_stiffness_N_per_m=p.spring_vertical_stiffness_N_per_m,
+        driving_stiffness_N_per_m=p.driving_radial_stiffness_N_per_m,
+        driving_damping_Ns_per_m=p.driving_radial_damping_Ns_per_m,
+        steering_damping_Ns_per_m=p.steering_damping_Ns_per_m,
+        stabilizing_damping_Ns_per_m=p.stabilizing_damping_Ns_per_m,
+        floor_offset_m=-p.floor_below_cg_m,
+        layout=bogie_layout(p),
+        fiala=fiala_parameters(p),
+        driving_tyre_static_load_N=p.driving_tyre_static_load_N,
+        add_suspension=partial(add_hourglass_springs, p=p),
     )
-    add_hourglass_springs(bodies, p)
-    k = driving_stiffness_N_per_m or p.driving_radial_stiffness_N_per_m
-    tyre = p.driving_tyre_static_load_N(gravity_mps2) / k
-    spring = p.car_body_mass_kg * gravity_mps2 / (4.0 * p.spring_vertical_stiffness_N_per_m)
-    bodies.sag_m = {"car_body": tyre + spring, **{b.name(): tyre for b in bodies.bogies}}
-    return bodies
 
 
 def add_seed001_car(
@@ -148,82 +154,20 @@ def add_seed001_car(
     alignment: Alignment,
     params: Seed001Parameters | None = None,
     *,
-    speed_mps: float,
-    start_m: float,
     tyre_model: str = "linear",
-    radial_stiffness_N_per_m: float | None = None,
-    irregularity=None,
-    gravity_mps2: float = 9.81,
-    servo_frequency_hz: float = 1.0,
-    reference_height_m: float = 0.0,
-    driving_slip: bool = True,
+    **kw: Any,
 ) -> StraddleCar:
     """Add the seed 001 car and its tyre contact to ``builder``.
 
-    Parameters
-    ----------
-    builder : DiagramBuilder
-    alignment : Alignment
-        Track-beam centreline on the running surface (with cant).
-    params : Seed001Parameters, optional
-    speed_mps : float
-        Prescribed forward speed [m/s] of the car body.
-    start_m : float
-        Arc length of the car body's CoM at ``t = 0`` [m].
-    tyre_model : str
-        ``"linear"`` (seed 001 eq 13: constant radial stiffness; linear slip forces),
-        ``"fiala"`` or ``"iwtcm"`` (:func:`vehicles.straddle_bogie.straddle_tyre_laws`).
-    radial_stiffness_N_per_m : float, optional
-        Driving-tyre radial stiffness [N/m] (default ``params.driving_radial_stiffness_N_per_m``;
-        seed 001 C1-C3: 1.2e6, 2.4e6, 3.6e6).
-    irregularity : TrackIrregularity, optional
-        Running-surface (vertical, left/right) and side-face (lateral) profiles.
-    gravity_mps2 : float
-    servo_frequency_hz : float
-        Speed servo on the car body, with the car's total mass [Hz].
-    reference_height_m : float
-        Height of the bridge's modal reference line above the running surface [m].
-    driving_slip : bool
-        ``False``: no slip forces on the driving tyres (seed 001 eqs 13-15, radial only).
+    :func:`vehicles.straddle_design.add_designed_car` of :func:`design` (``params`` default
+    ``Seed001Parameters()``), with its keywords (``speed_mps``, ``start_m``,
+    ``radial_stiffness_N_per_m``, ``irregularity``, ``gravity_mps2``, ``servo_frequency_hz``,
+    ``reference_height_m``, ``driving_slip``). ``tyre_model``: ``"linear"`` (seed 001 eq 13:
+    constant radial stiffness, linear slip forces; radial stiffness C1-C3: 1.2e6, 2.4e6, 3.6e6
+    N/m), ``"fiala"`` or ``"iwtcm"``.
     """
     p = params or Seed001Parameters()
-    k = radial_stiffness_N_per_m or p.driving_radial_stiffness_N_per_m
-    bodies = car_bodies(p, gravity_mps2, k)
-    layout = bogie_layout(p)
-    tyres = stack_tyre_sets(
-        [
-            straddle_tyre_set(layout, carrier=i, prefix=f"bogie{i + 1}_", slip=driving_slip)
-            for i in range(2)
-        ]
-    )
-    laws = straddle_tyre_laws(
-        tyres,
-        layout,
-        tyre_model=tyre_model,
-        driving_stiffness_N_per_m=k,
-        driving_damping_Ns_per_m=p.driving_radial_damping_Ns_per_m,
-        steering_damping_Ns_per_m=p.steering_damping_Ns_per_m,
-        stabilizing_damping_Ns_per_m=p.stabilizing_damping_Ns_per_m,
-        fiala=fiala_parameters(p),
-    )
-    return add_straddle_car(
-        builder,
-        bodies,
-        alignment,
-        tyres,
-        laws,
-        mass_kg=p.total_mass_kg,
-        speed_mps=speed_mps,
-        start_m=start_m,
-        tyre_model=tyre_model,
-        irregularity=irregularity,
-        gravity_mps2=gravity_mps2,
-        servo_frequency_hz=servo_frequency_hz,
-        reference_height_m=reference_height_m,
-        floor_offset_m=-p.floor_below_cg_m,
-        name="seed001",
-        params=p,
-    )
+    return add_designed_car(builder, alignment, design(p), tyre_model=tyre_model, **kw)
 
 
 def dof_indices(car: StraddleCar) -> np.ndarray:
@@ -241,27 +185,13 @@ def mode_table(
     gravity_mps2: float = 9.81,
     max_frequency_hz: float = 25.0,
 ):
-    """Natural modes of the car at its static equilibrium on a straight rigid track.
-
-    :func:`vehicles.modes.linearize` (Drake's linearization of the plant with the tyres'
-    tangents, no slip forces) and :func:`vehicles.modes.vehicle_modes`: one row per mode with
-    its frequency [Hz], modal damping ratio and description.
-    """
-    p = params or Seed001Parameters()
-    al = Alignment([Straight(200.0)], start_xyz_m=(-100.0, 0.0, 0.0))
-    b = DiagramBuilder()
-    car = add_seed001_car(
-        b,
-        al,
-        p,
-        speed_mps=0.0,
-        start_m=100.0,
+    """Natural modes of the car at its static equilibrium on a straight rigid track, with its
+    default ``"linear"`` tyres (:func:`vehicles.straddle_design.designed_car_modes`): one row
+    per mode with its frequency [Hz], modal damping ratio and description."""
+    return designed_car_modes(
+        design(params or Seed001Parameters()),
+        tyre_model="linear",
         radial_stiffness_N_per_m=radial_stiffness_N_per_m,
         gravity_mps2=gravity_mps2,
-        driving_slip=False,
+        max_frequency_hz=max_frequency_hz,
     )
-    d = b.Build()
-    ctx = d.CreateDefaultContext()
-    car.set_pose_on_track(ctx)
-    car.static_equilibrium(d, ctx)
-    return modes.vehicle_modes(modes.linearize(car, ctx), max_frequency_hz=max_frequency_hz)

@@ -1,8 +1,20 @@
-"""Shared fixtures: paths of the bundled examples; a private modal-model cache per session."""
+"""Shared fixtures: paths of the bundled examples; a private modal-model cache per session.
 
+One BLAS thread per test process (``OPENBLAS_NUM_THREADS=1`` unless set): the suite runs one
+process per core (pytest-xdist ``-n auto``), and OpenBLAS's default of one thread per core then
+puts two threads on each core; they spin waiting for each other. Measured 2026-12-16 on the
+2-core machine beside another job: one CMS reduction of the seed003_mixed_line frame (paper, 30
+modes per substructure) took 8.8 s with two BLAS threads and 0.12 s with one. Set here, before
+numpy is imported (no plugin imports it): the xdist workers and every process a test starts
+inherit it.
+"""
+
+import os
 from pathlib import Path
 
 import pytest
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "vbi" / "examples"
 

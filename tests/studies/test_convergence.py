@@ -2,8 +2,12 @@
 (issue 5), with :mod:`studies.convergence`.
 
 The case is ``bogie3d_mixed_line`` (rigid rubber-tyred bogie, IWTCM tyres, the seed 003 mixed
-line reduced by the paper's CMS) for 3 s: the bogie crosses the first 25 m span's mid-span. It
-has no track irregularity, so the right-hand side is smooth along the run (no kinks of a
+line reduced by the paper's CMS) for 1.6 s: the bogie, from 2 m at 30 km/h, crosses the first
+25 m span's mid-span (12.5 m at 1.26 s; the deflection peaks at 1.35 s) and stops at 15.3 m.
+The peaks of the mid-span deflection and of the 20 Hz low-passed acceleration at 10 to 80 modes,
+and every value of the time-step study but the tyre force, are those of the former 3 s runs to
+the digits printed (measured 2026-12-16; the tyre force peaked after 1.6 s then). It has
+no track irregularity, so the right-hand side is smooth along the run (no kinks of a
 piecewise-linear profile) and RK3's third order can show.
 """
 
@@ -24,6 +28,8 @@ ACC = "bridge_midspan_max_abs_acceleration_lowpass_20Hz_mps2"
 VEH = "vehicle_max_abs_vertical_acceleration_mps2"
 TYRE = "driving_tyre_max_radial_force_N"
 MODES = (5, 10, 20, 40, 65, 80)
+#: simulated time [s]: past the first mid-span's deflection peak (1.35 s), see above
+DURATION_S = 1.6
 
 
 @pytest.fixture(scope="module")
@@ -33,14 +39,14 @@ def bogie():
 
 @pytest.fixture(scope="module")
 def modes_table(bogie):
-    table = mode_count_study(bogie, n_modes=MODES, duration_s=3.0)
+    table = mode_count_study(bogie, n_modes=MODES, duration_s=DURATION_S)
     print("\n" + table.T.to_string(float_format=lambda x: f"{x:.5g}"))
     return table
 
 
 @pytest.fixture(scope="module")
 def steps_table(bogie):
-    table = time_step_study(bogie, steps=(4e-3, 2e-3, 1e-3, 5e-4), duration_s=3.0)
+    table = time_step_study(bogie, steps=(4e-3, 2e-3, 1e-3, 5e-4), duration_s=DURATION_S)
     print("\n" + table.T.to_string(float_format=lambda x: f"{x:.5g}"))
     return table
 
@@ -55,7 +61,8 @@ def test_bridge_response_converges_with_modes(modes_table, q):
     assert modes_table[q].notna().all()
     last = _rel(modes_table, q, 65, 80)
     first = _rel(modes_table, q, 5, 10)
-    # measured (2026-12-16) 65 -> 80 modes: 4.1e-4 (deflection), 3.9e-4 (acceleration); 3x
+    # measured (2026-12-16, 1.6 s run, as over 3 s) 65 -> 80 modes: 4.1e-4 (deflection),
+    # 3.9e-4 (acceleration); 3x
     assert last < 1.5e-3, f"{q}: 65 -> 80 modes changes {last:.2%}"
     assert last < first
     # the mid-span deflects downwards under the bogie, and the largest counts agree
@@ -67,8 +74,9 @@ def test_vehicle_changes_little_with_modes(modes_table):
     # The tyre load the vehicle puts on the bridge hardly depends on the bridge modes kept.
     tyre = modes_table[TYRE]
     spread = (tyre.max() - tyre.min()) / tyre.iloc[-1]
-    # measured 1.8 % (2026-12-16); 5 % kept (3x)
-    assert spread < 0.05, f"driving-tyre peak force varies {spread:.2%} over {MODES} modes"
+    # measured 0.88 % over the 1.6 s run (2026-12-16; 1.8 % over the former 3 s run, with
+    # peaks after 1.6 s); 3x
+    assert spread < 0.027, f"driving-tyre peak force varies {spread:.2%} over {MODES} modes"
     # The rigid bogie has no suspension to isolate it (the paper's finding is for the car body
     # behind two suspension stages): its acceleration follows the bridge, so it is only stable
     # once the basis holds the span's deflection (bridge peak within 1 % of 80 modes).
@@ -76,7 +84,7 @@ def test_vehicle_changes_little_with_modes(modes_table):
     assert len(resolved) >= 3 and resolved.min() <= 40
     veh = modes_table.loc[resolved, VEH]
     spread = (veh.max() - veh.min()) / veh.iloc[-1]
-    # measured 1.6 % over 40, 65, 80 modes (2026-12-16); 5 % kept (3x)
+    # measured 1.6 % over 40, 65, 80 modes (2026-12-16, 1.6 s run, as over 3 s); 5 % kept (3x)
     assert spread < 0.05, f"bogie acceleration varies {spread:.2%} over {list(resolved)} modes"
 
 
@@ -132,7 +140,8 @@ def test_rk3_fixed_step_converges_at_third_order(steps_table, q):
     assert err[-1] > 0  # the runs differ: the step does act
     # Kutta's RK3 is third order (Hairer, Norsett & Wanner, Solving ODEs I, sec. II.1): order
     # from the two finest pairs (2 ms / 1 ms / 0.5 ms), measured 3.018 (deflection) and 3.036
-    # (acceleration) (2026-12-16); tolerances 3x the deviation
+    # (acceleration) (2026-12-16; the 1.6 s run's orders equal the 3 s run's to 4 digits);
+    # tolerances 3x the deviation
     order = steps_table[f"{q}:order"].iloc[-1]
     tol = {DISP: 0.06, ACC: 0.12}[q]
     assert abs(order - 3.0) < tol, f"observed order {order:.3f}"

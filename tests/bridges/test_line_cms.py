@@ -76,7 +76,10 @@ def _compare(bridge: dict, red) -> tuple[int, np.ndarray, np.ndarray]:
 def _cms_against_full(bridge: dict, kind: str, method: str) -> None:
     ref, line = bridge["ref"], bridge["line"]
     n_sub = ENOUGH[kind][method]
-    red = synthesize(line, method=method, substructure_modes=n_sub)
+    # one synthesis per count of the sequence, which holds the "enough" count too
+    assert n_sub in SEQUENCE[kind]
+    reduced = {n: synthesize(line, method=method, substructure_modes=n) for n in SEQUENCE[kind]}
+    red = reduced[n_sub]
     k, err, macs = _compare(bridge, red)
     table = classify_modes(line.model, ref, line=line)
     print(
@@ -98,7 +101,7 @@ def _cms_against_full(bridge: dict, kind: str, method: str) -> None:
     assert np.all(err > -1e-7), err
     rows = []
     for n in SEQUENCE[kind]:
-        red = synthesize(line, method=method, substructure_modes=n)
+        red = reduced[n]
         _, err, macs = _compare(bridge, red)
         rows.append((n, red.n_reduced, np.abs(err).max(), macs.min()))
     print(f"{method}: modes per substructure, coordinates, max |f error| below 30 Hz, min MAC")

@@ -807,13 +807,15 @@ def test_the_corpus_holds_sixty_bad_inputs():
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
-def test_bad_input_is_refused_by_name_before_any_step(name, tmp_path, capsys, no_step):
+def test_bad_input_is_refused_by_name_before_any_step(name, tmp_path, capfd, no_step):
+    # capfd: standard error read at the file descriptor, as a terminal gets it (also what a
+    # compiled library would write there), not only Python's sys.stderr
     case = CASES[name]
     _write(tmp_path, case.files)
     argv = _argv(case, tmp_path)
     entry = main if case.tool == "vbi" else studies.convergence.main
     code = entry(argv)
-    captured = capsys.readouterr()
+    captured = capfd.readouterr()
     err = captured.err.strip()
     assert code == 2, err or captured.out
     assert case.message.replace("{d}", str(tmp_path)) in err
@@ -823,11 +825,14 @@ def test_bad_input_is_refused_by_name_before_any_step(name, tmp_path, capsys, no
     assert not (tmp_path / "out").exists()
 
 
-SUBPROCESS_CASES = ["profile_empty", "size_a_million_modes", "linear_ragged_rows"]
+#: cases also run as the real command, a Python started for each (2-3 s: it imports pydrake):
+#: the study command's entry point (``python -m studies.convergence``); the ``vbi`` command's
+#: is run so by ``test_cli.py::test_bad_scenario_exits_nonzero_without_traceback``. Every case
+#: above shows its one line at the file descriptor (capfd), in-process.
 SUBPROCESS_STUDY = ["study_values_not_numbers"]
 
 
-@pytest.mark.parametrize("name", SUBPROCESS_CASES + SUBPROCESS_STUDY)
+@pytest.mark.parametrize("name", SUBPROCESS_STUDY)
 def test_bad_input_gives_no_traceback_from_the_command(name, tmp_path):
     case = CASES[name]
     _write(tmp_path, case.files)

@@ -171,29 +171,20 @@ CASES = [
 
 
 @pytest.mark.parametrize("case", CASES)
-def test_bad_input_is_one_clear_line_before_any_simulation(case, tmp_path, capsys, no_simulation):
+def test_bad_input_is_one_clear_line_before_any_simulation(case, tmp_path, capfd, no_simulation):
+    # capfd: standard error at the file descriptor, as the terminal gets it. The command itself
+    # (a Python started for it) is run by test_bad_scenario_exits_nonzero_without_traceback.
     args, message = _bad_inputs(tmp_path)[case]
     if "--out" not in args:
         args = [*args, "--out", str(tmp_path / "out")]
     code = main(["run", *args])
-    err = capsys.readouterr().err
+    err = capfd.readouterr().err
     assert code == 2, err
     assert message in err
     assert len(err.strip().splitlines()) == 1 and "internal error" not in err
+    assert "Traceback" not in err
     assert no_simulation == []
     assert not (tmp_path / "out").exists()
-
-
-@pytest.mark.parametrize("case", ["set_unknown_top", "folder_as_scenario", "not_utf8"])
-def test_bad_input_has_no_traceback_from_the_command(case, tmp_path):
-    args, message = _bad_inputs(tmp_path)[case]
-    proc = subprocess.run(
-        [sys.executable, "-m", "vbi.cli", "run", *args, "--out", str(tmp_path / "o")],
-        capture_output=True,
-        text=True,
-    )
-    assert proc.returncode == 2
-    assert "Traceback" not in proc.stderr and message in proc.stderr
 
 
 def test_set_a_vehicle_parameter_and_the_manifest_records_it(tmp_path):

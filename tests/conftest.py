@@ -42,3 +42,29 @@ def sms_tyre_cases():
     from vbi.scenario import load_scenario
 
     return run_tyre_cases(load_scenario(EXAMPLES / "sms_tyre_iwtcm_vs_fiala.toml"))
+
+
+@pytest.hookimpl(tryfirst=True)  # before xdist reads the marks (--dist loadgroup, pyproject)
+def pytest_collection_modifyitems(config, items):
+    """The tests of a module that share module-scoped fixtures run on one xdist worker.
+
+    Each item gets the mark ``xdist_group("<module>:<its module-scoped fixtures>")``. With
+    ``--dist load`` the tests of a module were spread over both workers and each computed the
+    module's fixture (measured 2026-12-16: the convergence study's six-run mode table on both);
+    with ``--dist loadgroup`` a group goes to one worker and the other tests are balanced as
+    before. Items that carry their own ``xdist_group`` mark keep it.
+    """
+    if not config.pluginmanager.hasplugin("xdist"):
+        return
+    for item in items:
+        info = getattr(item, "_fixtureinfo", None)
+        if info is None or item.get_closest_marker("xdist_group") is not None:
+            continue
+        shared = sorted(
+            name
+            for name in info.names_closure
+            if any(d.scope == "module" for d in info.name2fixturedefs.get(name, ()))
+        )
+        if shared:
+            module = item.nodeid.split("::")[0]
+            item.add_marker(pytest.mark.xdist_group(f"{module}:{'+'.join(shared)}"))

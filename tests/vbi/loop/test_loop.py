@@ -69,7 +69,8 @@ def test_clean_records_get_nothing_added(tmp_path):
 
 
 def test_vbi_loop_writes_the_report_findings_and_updated_scenario(tmp_path, capsys):
-    root = half_car_dataset(tmp_path / "clean", seed=4)
+    # the command's files; one passage (clean records over three: the test above)
+    root = half_car_dataset(tmp_path / "clean", seed=4, passages=({"vehicle.speed_kmh": 50.0},))
     out = tmp_path / "out"
     assert main(["loop", str(root), "--out", str(out), "--workers", "1", "--quiet"]) == 0
     findings = json.loads((out / "findings.json").read_text())

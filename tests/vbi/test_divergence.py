@@ -2,8 +2,6 @@
 frequency, or the vehicle body and direction, besides the state; no internal text leaks."""
 
 import math
-import subprocess
-import sys
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -11,6 +9,7 @@ import numpy as np
 import pytest
 
 from bridges.modal_model import simply_supported_beam
+from vbi.cli import main
 from vbi.config import ScenarioError
 from vbi.diagram import build_coupled_model
 from vbi.scenario import load_scenario
@@ -19,7 +18,6 @@ from vbi.state_info import describe_state
 from vbi.validation import check_runnable
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "vbi" / "examples"
-ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_explicit_rk3_diverges_in_a_mode_beyond_its_stability_bound():
@@ -108,14 +106,16 @@ def test_state_names_of_every_part_are_described():
     assert describe_state(model, "something_else").description == "something_else"
 
 
-def test_cli_divergence_is_one_line_with_the_place(tmp_path):
-    proc = subprocess.run(
-        [sys.executable, "-m", "vbi.cli", "run", "sprung_mass", "--out", str(tmp_path / "o")]
-        + ["--set", "simulation.divergence_limit=1e-9", "--set", "bridge.n_modes=10"],
-        capture_output=True, text=True, cwd=ROOT,
-    )  # fmt: skip
-    assert proc.returncode == 1
-    assert "Traceback" not in proc.stderr and "@@" not in proc.stderr
-    assert "diverged at t = 0 s: vehicle_body_z" in proc.stderr
-    assert "the vertical (z) displacement of the body" in proc.stderr
+def test_cli_divergence_is_one_line_with_the_place(tmp_path, capfd):
+    # in-process through the command's main, standard error read at the file descriptor (what
+    # the terminal gets); test_cli.py runs the command itself (python -m vbi.cli) on an error
+    code = main(
+        ["run", "sprung_mass", "--out", str(tmp_path / "o")]
+        + ["--set", "simulation.divergence_limit=1e-9", "--set", "bridge.n_modes=10"]
+    )
+    err = capfd.readouterr().err
+    assert code == 1
+    assert "Traceback" not in err and "@@" not in err
+    assert "diverged at t = 0 s: vehicle_body_z" in err
+    assert "the vertical (z) displacement of the body" in err
     assert not (tmp_path / "o").exists()  # no output folder for a failed run

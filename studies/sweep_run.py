@@ -29,7 +29,7 @@ import tempfile
 import time
 import traceback
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -43,6 +43,7 @@ from studies.sweep_table import build_table, write_manifest, write_parquet
 from vbi import simulate as _sim
 from vbi.config import ScenarioError
 from vbi.scenario import Scenario
+from vbi.worker_threads import process_pool
 
 BACKENDS = ("serial", "processes", "dask")
 RESULTS_FILE = "results.parquet"
@@ -103,7 +104,7 @@ def _context():
 
 
 def _processes(jobs: Sequence[Case], summary, series, workers: int) -> Iterator[Outcome]:
-    ex = ProcessPoolExecutor(max_workers=workers, mp_context=_context())
+    ex = process_pool(workers, _context())
     finished = False
     try:
         futures = [ex.submit(compute_case, c.scenario, c.key, c.values, summary, series)

@@ -73,6 +73,8 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
             "vbi.signals",
             "vbi.config",
             "vbi.integrators",
+            # one BLAS thread in each worker of the loop's and the sweep's process pools
+            "vbi.worker_threads",
         ),
     ),
 )

@@ -24,6 +24,7 @@ from vbi.scenario import Scenario
 from vbi.sensor_effects import SensorsConfig, apply_sensor_effects
 from vbi.simulate import simulate
 from vbi.validation import check_runnable
+from vbi.worker_threads import process_pool
 
 
 class PassageSimulationError(RuntimeError):
@@ -167,7 +168,7 @@ class PassageSimulator:
             # in the user's script, and build their own Diagrams (nothing of pydrake is shared)
             methods = multiprocessing.get_all_start_methods()
             ctx = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
-            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx)
+            self._pool = process_pool(self.workers, ctx)
         return self._pool
 
     def close(self) -> None:

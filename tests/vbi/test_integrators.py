@@ -39,7 +39,8 @@ def smooth_case():
 @pytest.fixture(scope="module")
 def reference():
     # RK5 at 1/32 ms: its error is about 3e-10 x 8^-5 = 1e-14 of the peak (RK5 at 0.25 ms
-    # measured 3.0e-10), far below the finest error of every method checked (3.0e-10)
+    # measured 3.0e-10), far below the finest error of every method checked (1.0e-10,
+    # exponential RK4)
     sc = smooth_case()
     r = simulate(scenario=sc, integrator="runge_kutta5", time_step_s=1e-3 / 32)
     return r.data

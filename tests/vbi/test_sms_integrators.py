@@ -59,7 +59,7 @@ def test_symplectic_euler_converges_at_first_order(runs):
     # Error of the tyre-force histories against RK3 at 0.5 ms: halving the step halves it
     # (first order: measured ratio 2.03, 2026-12-16), at 2 ms it is 1.5e-3 of the largest
     # force; RK3 at 2 ms is far closer (2.5e-5, 0.017 of Euler's; not its third order: at
-    # 1 ms it is 2.3e-5, a floor of the reference's own error). Bounds 3x.
+    # 1 ms it is 2.3e-5: a floor that does not fall with the step, cause not traced). Bounds 3x.
     ref = _fz(runs["rk3_0.5ms"])
     scale = np.max(np.abs(ref))
     err = {k: np.max(np.abs(_fz(runs[k]) - ref)) / scale for k in ("euler_2ms", "euler_1ms")}

@@ -45,7 +45,6 @@ import numpy as np
 from pydrake.multibody.tree import LinearBushingRollPitchYaw
 from pydrake.systems.framework import DiagramBuilder
 
-from vbi.contact.fiala import FialaParameters
 from vbi.track.geometry import Alignment
 from vehicles.straddle_bogie import (
     StraddleBogieLayout,
@@ -56,6 +55,7 @@ from vehicles.straddle_design import (
     add_designed_car,
     designed_car_at_rest,
     designed_car_modes,
+    driving_tyre_fiala,
 )
 from vehicles.straddle_seed000_params import Seed000Parameters
 from vehicles.suspended_monorail_bodies import offset_frame
@@ -82,20 +82,6 @@ def bogie_layout(p: Seed000Parameters) -> StraddleBogieLayout:
         stabilizing_preload_N=p.stabilizing_preload_N,
         stabilizing_stiffness_N_per_m=p.stabilizing_stiffness_N_per_m,
         beam_width_m=p.beam_width_m,
-    )
-
-
-def fiala_parameters(p: Seed000Parameters) -> FialaParameters:
-    """FIALA parameters of the driving tyres (seed 000 eqs 15-21: ``mu``, ``K_Dy``)."""
-    return FialaParameters(
-        cx=p.longitudinal_slip_stiffness_N,
-        cy=p.cornering_stiffness_N_per_rad,
-        mu0=p.friction_static,
-        mu1=p.friction_sliding,
-        Rt=p.toroidal_radius_m,
-        unloaded_radius=p.driving_radius_m,
-        Crr=0.0,
-        source="Seed000Parameters (estimates)",
     )
 
 
@@ -161,7 +147,7 @@ def design(p: Seed000Parameters) -> StraddleCarDesign:
         stabilizing_damping_Ns_per_m=p.stabilizing_damping_Ns_per_m,
         floor_offset_m=p.floor_height_m - p.body_cg_height_m,
         layout=bogie_layout(p),
-        fiala=fiala_parameters(p),
+        fiala=driving_tyre_fiala(p, "Seed000Parameters (estimates)"),
         driving_tyre_static_load_N=p.driving_tyre_static_load_N,
         add_suspension=partial(add_suspension, p=p),
     )

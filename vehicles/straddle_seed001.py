@@ -35,7 +35,6 @@ import numpy as np
 from pydrake.multibody.tree import LinearBushingRollPitchYaw
 from pydrake.systems.framework import DiagramBuilder
 
-from vbi.contact.fiala import FialaParameters
 from vbi.track.geometry import Alignment
 from vehicles.straddle_bogie import (
     StraddleBogieLayout,
@@ -45,6 +44,7 @@ from vehicles.straddle_design import (
     StraddleCarDesign,
     add_designed_car,
     designed_car_modes,
+    driving_tyre_fiala,
 )
 from vehicles.straddle_seed001_params import Seed001Parameters
 from vehicles.suspended_monorail_bodies import offset_frame
@@ -73,20 +73,6 @@ def bogie_layout(p: Seed001Parameters) -> StraddleBogieLayout:
         stabilizing_preload_N=p.stabilizing_preload_N,
         stabilizing_stiffness_N_per_m=p.stabilizing_stiffness_N_per_m,
         beam_width_m=p.beam_width_m,
-    )
-
-
-def fiala_parameters(p: Seed001Parameters) -> FialaParameters:
-    """Slip parameters of the driving tyres (estimates, see the fields' sources)."""
-    return FialaParameters(
-        cx=p.longitudinal_slip_stiffness_N,
-        cy=p.cornering_stiffness_N_per_rad,
-        mu0=p.friction_static,
-        mu1=p.friction_sliding,
-        Rt=p.toroidal_radius_m,
-        unloaded_radius=p.driving_radius_m,
-        Crr=0.0,
-        source="Seed001Parameters (estimates)",
     )
 
 
@@ -143,7 +129,7 @@ def design(p: Seed001Parameters) -> StraddleCarDesign:
         stabilizing_damping_Ns_per_m=p.stabilizing_damping_Ns_per_m,
         floor_offset_m=-p.floor_below_cg_m,
         layout=bogie_layout(p),
-        fiala=fiala_parameters(p),
+        fiala=driving_tyre_fiala(p, "Seed001Parameters (estimates)"),
         driving_tyre_static_load_N=p.driving_tyre_static_load_N,
         add_suspension=partial(add_hourglass_springs, p=p),
     )

@@ -43,7 +43,6 @@ from pydrake.multibody.tree import (
 from pydrake.systems.framework import DiagramBuilder
 
 from vbi.config import ScenarioError, choice
-from vbi.contact.fiala import FialaParameters
 from vbi.contact.radial import IWTCM_K1_N_PER_M, IWTCM_K2_N_PER_M2, RadialLaw
 from vbi.equilibrium import solve_static_equilibrium
 from vbi.systems.tyre_contact import (
@@ -58,7 +57,7 @@ from vbi.systems.tyre_contact import (
 from vbi.systems.tyre_defects import tyre_out_of_round
 from vbi.track.geometry import Alignment
 from vehicles.tyre_parameters import EST as _EST
-from vehicles.tyre_parameters import TyreParameters
+from vehicles.tyre_parameters import TyreParameters, driving_tyre_fiala
 from vehicles.tyre_parameters import param as _p
 
 TYRE_MODELS = ("linear", "fiala", "iwtcm")
@@ -190,15 +189,8 @@ def tyre_laws(
         p.guide_damping_Ns_per_m * ones,
         np.zeros(4),
     )
-    fiala = FialaParameters(
-        cx=p.longitudinal_slip_stiffness_N,
-        cy=p.cornering_stiffness_N_per_rad,
-        mu0=p.friction_static,
-        mu1=p.friction_sliding,
-        Rt=p.toroidal_radius_m,
-        unloaded_radius=p.driving_radius_m,
-        Crr=p.rolling_resistance_m,
-        source="BogieParameters (estimates)",
+    fiala = driving_tyre_fiala(
+        p, "BogieParameters (estimates)", rolling_resistance_m=p.rolling_resistance_m
     )
     return TyreLaws(
         radial=((drive, DRIVING), (guide, GUIDE)),

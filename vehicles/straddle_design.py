@@ -42,7 +42,6 @@ from vehicles.straddle_car import CarBodies, StraddleCar, add_straddle_car, car_
 
 __all__ = [
     "StraddleCarDesign",
-    "driving_tyre_fiala",
     "add_designed_car",
     "design_bodies",
     "designed_car_at_rest",
@@ -108,23 +107,6 @@ class StraddleCarDesign:
     fiala: FialaParameters
     driving_tyre_static_load_N: Callable[[float], float]
     add_suspension: Callable[[CarBodies], None]
-
-
-def driving_tyre_fiala(p: object, source: str) -> FialaParameters:
-    """FIALA parameters of a straddle car's driving tyres from its parameter set ``p``, which
-    names them alike in every straddle vehicle: ``longitudinal_slip_stiffness_N``,
-    ``cornering_stiffness_N_per_rad`` [N/rad], ``friction_static``, ``friction_sliding``,
-    ``toroidal_radius_m`` and ``driving_radius_m`` [m] (no rolling resistance)."""
-    return FialaParameters(
-        cx=p.longitudinal_slip_stiffness_N,
-        cy=p.cornering_stiffness_N_per_rad,
-        mu0=p.friction_static,
-        mu1=p.friction_sliding,
-        Rt=p.toroidal_radius_m,
-        unloaded_radius=p.driving_radius_m,
-        Crr=0.0,
-        source=source,
-    )
 
 
 def design_bodies(

@@ -55,10 +55,10 @@ from vehicles.straddle_design import (
     add_designed_car,
     designed_car_at_rest,
     designed_car_modes,
-    driving_tyre_fiala,
 )
 from vehicles.straddle_seed000_params import Seed000Parameters
 from vehicles.suspended_monorail_bodies import offset_frame
+from vehicles.tyre_parameters import driving_tyre_fiala
 
 BODIES = ("car_body", "bogie1", "bogie2")
 

@@ -44,10 +44,10 @@ from vehicles.straddle_design import (
     StraddleCarDesign,
     add_designed_car,
     designed_car_modes,
-    driving_tyre_fiala,
 )
 from vehicles.straddle_seed001_params import Seed001Parameters
 from vehicles.suspended_monorail_bodies import offset_frame
+from vehicles.tyre_parameters import driving_tyre_fiala
 
 #: seed 001 Table 1 order of the 15 DOFs (per body: lateral, vertical, roll, pitch, yaw)
 BODIES = ("car_body", "bogie1", "bogie2")

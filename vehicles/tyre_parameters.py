@@ -11,9 +11,30 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
+from vbi.contact.fiala import FialaParameters
 from vbi.contact.radial import IWTCM_C_NS_PER_M
 
 EST = "estimate: "
+
+
+def driving_tyre_fiala(
+    p: object, source: str, *, rolling_resistance_m: float = 0.0
+) -> FialaParameters:
+    """FIALA parameters of a vehicle's driving tyres from its parameter set ``p``, which
+    names them alike in every rubber-tyred vehicle (:class:`TyreParameters` and the straddle
+    cars' parameter sets): ``longitudinal_slip_stiffness_N``, ``cornering_stiffness_N_per_rad``
+    [N/rad], ``friction_static``, ``friction_sliding``, ``toroidal_radius_m`` and
+    ``driving_radius_m`` [m]; ``rolling_resistance_m`` [m] the rolling-resistance arm."""
+    return FialaParameters(
+        cx=p.longitudinal_slip_stiffness_N,
+        cy=p.cornering_stiffness_N_per_rad,
+        mu0=p.friction_static,
+        mu1=p.friction_sliding,
+        Rt=p.toroidal_radius_m,
+        unloaded_radius=p.driving_radius_m,
+        Crr=rolling_resistance_m,
+        source=source,
+    )
 
 
 def param(default: float, doc: str, source: str, **limits: float):

@@ -145,9 +145,11 @@ def test_bad_scenarios_are_named(coach):
 NO_SLIP = {"cornering_stiffness_N_per_rad": 1e-9, "longitudinal_slip_stiffness_N": 1e-9}
 
 
-@pytest.fixture(scope="module")
-def sms_one_car():
-    sc = load_scenario(EXAMPLES / "sms_straight_empty_40kmh.toml").replace(
+SMS_OUTPUTS = ["vehicle_car1_body_z_m", "vehicle_car1_body_y_m"]
+
+
+def _sms_one_car_scenario():
+    return load_scenario(EXAMPLES / "sms_straight_empty_40kmh.toml").replace(
         **{
             "bridge.kind": "simply_supported",
             "bridge.spans_m": [25.0],
@@ -156,13 +158,17 @@ def sms_one_car():
             "vehicle.start_m": 12.5,
         }
     )
-    return linearize_scenario(sc, ["vehicle_car1_body_z_m", "vehicle_car1_body_y_m"])
 
 
-def _reference_sms_modes():
-    """vehicles.modes: Drake Linearize of the plant + central-difference tyre tangents, plus
-    the prescribed-travel servo the Diagram holds (stiffness m w^2 and damping 2 zeta m w
-    along the track at the carrier's origin, vbi.systems.tyre_set.PrescribedTravel)."""
+@pytest.fixture(scope="module")
+def sms_one_car():
+    return linearize_scenario(_sms_one_car_scenario(), SMS_OUTPUTS)
+
+
+def _reference_sms_modes(step: float):
+    """vehicles.modes: Drake Linearize of the plant + central-difference tyre tangents (relative
+    ``step``), plus the prescribed-travel servo the Diagram holds (stiffness m w^2 and damping
+    2 zeta m w along the track at the carrier's origin, vbi.systems.tyre_set.PrescribedTravel)."""
     import dataclasses
 
     from pydrake.multibody.tree import BodyIndex, JacobianWrtVariable
@@ -180,7 +186,7 @@ def _reference_sms_modes():
     ctx = diagram.CreateDefaultContext()
     train.set_pose_on_track(ctx)
     train.static_equilibrium(diagram, ctx)
-    ref = modes.linearize(train, ctx)
+    ref = modes.linearize(train, ctx, step=step)
     travel = train.contact.travel
     k_servo, c_servo = travel.gains
     plant = train.plant
@@ -195,29 +201,43 @@ def _reference_sms_modes():
     return ref, table
 
 
-def test_sms_diagram_linearization_reproduces_the_mode_table(sms_one_car):
+#: central-difference steps of the mode-table comparison, each near the minimum of its
+#: truncation + round-off error (test_sms_diagram_linearization_reproduces_the_mode_table)
+SMS_DIAGRAM_STEP, SMS_REFERENCE_STEP = 3e-6, 1e-4
+
+
+def test_sms_diagram_linearization_reproduces_the_mode_table():
     # The coupled Diagram (plant + TyreTrackContact + servo, rigid deck) linearized by central
     # differences about its static pose (in steady motion at 40 km/h: no gyroscopic or servo
     # term changes on a straight track), against vehicles.modes (the plant by Drake's
-    # Linearize, the tyres' tangents separately) with the servo's spring added: the same 28
-    # modes below 25 Hz, frequencies and modal damping ratios. Measured: frequencies 4.4e-8
-    # relative, damping ratios 9.6e-8 absolute; the 39 oscillatory eigenvalues of A 4.3e-8
-    # (2026-12-16).
-    ref, table = _reference_sms_modes()
-    ours = mode_table(sms_one_car)
+    # Linearize, the tyres' tangents by central differences) with the servo's spring added:
+    # the same 28 modes below 25 Hz, frequencies and modal damping ratios.
+    # Error of the method: a central difference of step h carries C_t h^2 (truncation) +
+    # C_r / h (round-off, eps |f| / h). Measured 2026-12-23 (reference at 1e-4) on the
+    # eigenvalues of A: 4.05e-7 at h = 1e-4 (truncation: C_t = 40.5), 6.45e-8 at h = 1e-7
+    # (round-off: C_r = 6.45e-15); their sum is least at h = (C_r / 2 C_t)^(1/3) = 4.3e-6,
+    # 2.5e-9 predicted at the step used, 3e-6. The reference's tyre tangents step
+    # 1e-7 * max(|q|, 1e-3) (1e-10 m at q = 0, its default) gave round-off 3.1e-7 on the
+    # damping ratios, 1e-4 (1e-7 m) gives 2.9e-10 (truncation there below round-off).
+    # Measured at these steps, largest over OPENBLAS_CORETYPE = Prescott, Haswell, Zen and 1
+    # and 2 BLAS threads (2026-12-23): frequencies 4.6e-10 relative, damping ratios 2.1e-10
+    # absolute, the 39 oscillatory eigenvalues of A 2.07e-9 relative; tolerances ~3x.
+    ref, table = _reference_sms_modes(SMS_REFERENCE_STEP)
+    lin = linearize_scenario(_sms_one_car_scenario(), SMS_OUTPUTS, step=SMS_DIAGRAM_STEP)
+    ours = mode_table(lin)
     assert len(ours) == len(table) == 28
-    np.testing.assert_allclose(ours.frequency_hz, table.frequency_hz, rtol=1.5e-7)
-    np.testing.assert_allclose(ours.damping_ratio, table.damping_ratio, atol=3e-7, rtol=0)
+    np.testing.assert_allclose(ours.frequency_hz, table.frequency_hz, rtol=1.5e-9)
+    np.testing.assert_allclose(ours.damping_ratio, table.damping_ratio, atol=6e-10, rtol=0)
     assert list(ours.kind) == list(table.kind)
     # the eigenvalues of A against those of the reference's M v' + C v + K q = 0
     n = ref.M.shape[0]
     minv = np.linalg.inv(ref.M)
     a_ref = np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ ref.K, -minv @ ref.C]])
     lam_ref = np.linalg.eigvals(a_ref)
-    lam = sms_one_car.eigenvalues()
+    lam = lin.eigenvalues()
     osc = lam_ref[(lam_ref.imag > 0.0) & (np.abs(lam_ref) > 2 * np.pi * 0.05)]
     rel = np.abs(osc[:, None] - lam[None, :]).min(axis=1) / np.abs(osc)
-    assert rel.max() < 1.5e-7
+    assert rel.max() < 6e-9
 
 
 def test_sms_uniform_surface_shift_moves_the_car_body_with_it(sms_one_car):

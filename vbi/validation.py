@@ -465,7 +465,7 @@ def _check_accuracy(scenario: Scenario, notes: list[str]) -> bool:
 def _check_stability(scenario: Scenario, steps: int) -> None:
     """A fixed explicit step must be stable for the bridge's modes (see the module rules)."""
     sim, b = scenario.simulation, scenario.bridge
-    if b.kind not in ("simply_supported", "table"):
+    if b.kind not in ("simply_supported", "modal_table"):
         return
     model = build_modal_model(b, scenario.base_dir)
     omega, zeta = model.omegas, model.damping_ratios

@@ -124,3 +124,36 @@ def test_a_run_on_the_approach_is_a_note_and_one_past_the_bridge_an_error():
     assert "reaches s = -6.5 m by the end of the run" in note
     with pytest.raises(ScenarioError, match=r"past the bridge end at 25 m at t = 0"):
         check_runnable(sc.replace(**{"vehicle.start_m": 25.0}))
+
+
+def test_a_fixed_explicit_step_is_checked_on_a_modal_table(tmp_path):
+    # The sprung mass's beam (25 m, EI = 3.5e10 x 1.3901 N m^2, 18358 kg/m, undamped) as a
+    # modal table, RK3 at a fixed 1 ms. f_n = n^2 f_1, f_1 = (pi / L)^2 sqrt(EI / m) / (2 pi)
+    # (Fryba 1999 eq 1.13) = 4.0915 Hz: mode 9 at 331.4 Hz has w h = 2.08, past RK3's
+    # stability limit sqrt(3) on the imaginary axis (Hairer & Wanner, Solving ODEs II,
+    # sec. IV.2), mode 8 (261.9 Hz, w h = 1.645) is inside it.
+    from bridges.modal_model import save_modal_table, simply_supported_beam
+
+    ei, m, span = 3.5e10 * 1.3901, 18358.0, 25.0
+    beam = simply_supported_beam(
+        spans_m=[span],
+        youngs_modulus_Pa=3.5e10,
+        second_moment_m4=1.3901,
+        mass_per_length_kg_per_m=m,
+        n_modes=9,
+        damping_ratio=0.0,
+    )
+    save_modal_table(beam, tmp_path / "beam9.npz", s_grid_m=np.linspace(0.0, span, 201))
+    sc = _sprung(integrator="runge_kutta3", fixed_step=True, time_step_s=1e-3).replace(
+        **{"bridge.kind": "modal_table", "bridge.table": str(tmp_path / "beam9.npz")}
+    )
+    f9 = 81 * (np.pi / span) ** 2 * np.sqrt(ei / m) / (2 * np.pi)
+    assert 2 * np.pi * f9 * 1e-3 > np.sqrt(3.0)
+    with pytest.raises(ScenarioError) as err:
+        check_runnable(sc.replace(**{"bridge.n_modes": 9}))
+    msg = str(err.value)
+    assert "simulation.time_step_s = 0.001 s" in msg and "runge_kutta3" in msg
+    assert "bridge mode 9 " in msg and f"{f9:.4g} Hz" in msg
+    # the eight modes inside the limit run
+    assert 2 * np.pi * f9 * (64 / 81) * 1e-3 < np.sqrt(3.0)
+    assert check_runnable(sc.replace(**{"bridge.n_modes": 8})).n_modes == 8

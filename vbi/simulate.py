@@ -9,7 +9,6 @@ References
 
 from __future__ import annotations
 
-import re
 import time
 from collections.abc import Callable
 
@@ -90,58 +89,56 @@ def static_equilibrium(
     )  # fmt: skip
 
 
-def _monitor(model: CoupledModel, limit: float, progress: Callable[[float], None] | None = None):
+def _diverged(model: CoupledModel, t: float, x: np.ndarray, limit: float) -> SimulationDiverged:
+    """The divergence of the first state of ``x`` that is not finite or above ``limit``."""
     names = model.state_names()
+    bad = int(np.flatnonzero(~np.isfinite(x) | (np.abs(x) > limit))[0])
+    name = names[bad] if bad < len(names) else f"state[{bad}]"
+    return SimulationDiverged(
+        t, name, float(x[bad]),
+        f"|state| above simulation.divergence_limit = {limit:g}, or not finite",
+        state=describe_state(model, name),
+    )  # fmt: skip
 
-    def check(context):
-        if progress is not None:
-            progress(context.get_time())
+
+class _Monitor:
+    """The Drake simulator's monitor: reports each step to ``progress`` and fails the step on
+    a non-finite or runaway state, keeping the :class:`SimulationDiverged` it found in
+    :attr:`diverged` (Drake passes only a message string through its exception)."""
+
+    def __init__(
+        self, model: CoupledModel, limit: float, progress: Callable[[float], None] | None
+    ) -> None:
+        self._model, self._limit, self._progress = model, limit, progress
+        self.diverged: SimulationDiverged | None = None
+
+    def __call__(self, context):
+        if self._progress is not None:
+            self._progress(context.get_time())
         x = context.get_continuous_state_vector().CopyToVector()
-        if np.all(np.isfinite(x)) and (x.size == 0 or np.max(np.abs(x)) <= limit):
+        if np.all(np.isfinite(x)) and (x.size == 0 or np.max(np.abs(x)) <= self._limit):
             return EventStatus.Succeeded()
-        bad = np.flatnonzero(~np.isfinite(x) | (np.abs(x) > limit))[0]
-        name = names[bad] if bad < len(names) else f"state[{bad}]"
-        return EventStatus.Failed(
-            model.diagram, f"@@{context.get_time()!r}@@{name}@@{float(x[bad])!r}@@"
-        )
+        self.diverged = _diverged(self._model, context.get_time(), x, self._limit)
+        return EventStatus.Failed(self._model.diagram, str(self.diverged))
 
-    return check
+    def failure(self, exc: RuntimeError, context) -> SimulationDiverged:
+        """The typed divergence behind a simulator's ``exc`` (the integrator's own failure,
+        named ``"integrator"``, when the monitor found none)."""
+        if self.diverged is not None:
+            return self.diverged
+        return SimulationDiverged(context.get_time(), "integrator", float("nan"), str(exc).strip())
 
 
 def _state_check(model: CoupledModel, limit: float):
     """``check(t, x)`` raising :class:`SimulationDiverged` on a NaN or ``|x| > limit``
-    (the monitor of :func:`_monitor` for the integrators of :mod:`vbi.exponential`)."""
-    names = model.state_names()
+    (the test of :class:`_Monitor` for the integrators of :mod:`vbi.exponential`)."""
 
     def check(t: float, x: np.ndarray) -> None:
         if np.abs(x).max() <= limit:  # False for a NaN
             return
-        bad = int(np.flatnonzero(~np.isfinite(x) | (np.abs(x) > limit))[0])
-        name = names[bad] if bad < len(names) else f"state[{bad}]"
-        raise SimulationDiverged(
-            t, name, float(x[bad]),
-            f"|state| above simulation.divergence_limit = {limit:g}, or not finite",
-            state=describe_state(model, name),
-        )  # fmt: skip
+        raise _diverged(model, t, x, limit)
 
     return check
-
-
-_FAILURE = re.compile(r"@@(.*?)@@(.*?)@@(.*?)@@")
-
-
-def _parse_failure(exc: RuntimeError, context, model: CoupledModel) -> SimulationDiverged:
-    msg = str(exc)
-    m = _FAILURE.search(msg)
-    if m:
-        t, name, val = m.groups()
-        limit = model.scenario.simulation.divergence_limit
-        return SimulationDiverged(
-            float(t), name, float(val),
-            f"|state| above simulation.divergence_limit = {limit:g}, or not finite",
-            state=describe_state(model, name),
-        )  # fmt: skip
-    return SimulationDiverged(context.get_time(), "integrator", float("nan"), msg.strip())
 
 
 def simulate(
@@ -256,14 +253,15 @@ def _integrate(model: CoupledModel, progress: Callable[[float], None] | None) ->
         else:
             integ.set_target_accuracy(sim.accuracy)
             integ.set_maximum_step_size(sim.time_step_s)
-        simulator.set_monitor(_monitor(model, sim.divergence_limit, progress))
+        monitor = _Monitor(model, sim.divergence_limit, progress)
+        simulator.set_monitor(monitor)
         try:  # Initialize too: the monitor already checks the initial state
             simulator.Initialize()
             t_setup = time.perf_counter() - t0
             t1 = time.perf_counter()
             simulator.AdvanceTo(model.duration_s)
         except RuntimeError as exc:
-            raise _parse_failure(exc, simulator.get_context(), model) from None
+            raise monitor.failure(exc, simulator.get_context()) from None
         wall = time.perf_counter() - t1
         logs = {}
         for key, item in model.logged.items():

@@ -9,7 +9,8 @@ Layers, top to bottom (a module may import its own layer and the ones below)::
     systems     vbi.systems, vehicles, ...       Drake LeafSystems, MultibodyPlant builders
     pure        bridges, vbi.contact, ...        no Drake diagrams: FE, CMS, laws, geometry
 
-Every module must be placed in a layer (:data:`LAYERS`), so a new module is a decision.
+Every module must be placed in a layer (:data:`LAYERS`), by its own name or by a sub-package
+placed whole, so a new module is a decision: an unplaced one fails the suite.
 """
 
 from __future__ import annotations
@@ -23,10 +24,12 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("vbi", "bridges", "vehicles", "studies")
 
-#: (layer, module prefixes), top to bottom; the longest matching prefix places a module
+#: (layer, modules), top to bottom. An entry ``"a.b"`` places that one module; ``"a.b.*"``
+#: places the package ``a.b`` and every module under it. No entry catches a whole top-level
+#: package that holds modules of several layers (``vbi``): each of its modules is listed.
 LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("faces", ("vbi.cli", "studies")),
-    ("loop", ("vbi.loop",)),
+    ("faces", ("vbi.cli", "studies.*")),
+    ("loop", ("vbi.loop.*",)),
     (
         "assembly",
         (
@@ -53,26 +56,30 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     (
         "systems",
         (
-            "vbi.systems",
+            "vbi.systems.*",
             "vbi.motion",
             "vbi.equilibrium",
             "vbi.exponential",
             "vbi.sensors_3d",
-            "vehicles",
+            "vehicles.*",
             # frequency responses of LinearVehicleModel (numpy; no Diagram)
-            "vbi.frequency",
+            "vbi.frequency.*",
         ),
     ),
     (
         "pure",
         (
             "vbi",
-            "bridges",
-            "vbi.contact",
-            "vbi.track",
+            "bridges.*",
+            "vbi.contact.*",
+            "vbi.track.*",
             "vbi.signals",
             "vbi.config",
             "vbi.integrators",
+            # checked reading of the scenario's files (profiles, modal tables)
+            "vbi.file_checks",
+            # the [sensors] gain and delay on a result table (pandas)
+            "vbi.sensor_effects",
             # one BLAS thread in each worker of the loop's and the sweep's process pools
             "vbi.worker_threads",
         ),
@@ -80,14 +87,27 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
 )
 
 
+def _places(entry: str, module: str) -> bool:
+    """``entry`` places ``module``: the module itself, or a package with ``.*`` and all below."""
+    if entry.endswith(".*"):
+        package = entry[:-2]
+        return module == package or module.startswith(package + ".")
+    return module == entry
+
+
 def layer_of(module: str, layers=LAYERS) -> int | None:
-    """Index of ``module``'s layer (0 = top), by the longest matching prefix; ``None``: none."""
+    """Index of ``module``'s layer (0 = top), by the longest entry placing it; ``None``: none."""
     best, best_len = None, -1
-    for i, (_, prefixes) in enumerate(layers):
-        for p in prefixes:
-            if (module == p or module.startswith(p + ".")) and len(p) > best_len:
-                best, best_len = i, len(p)
+    for i, (_, entries) in enumerate(layers):
+        for e in entries:
+            if _places(e, module) and len(e) > best_len:
+                best, best_len = i, len(e)
     return best
+
+
+def unplaced_modules(modules, layers=LAYERS) -> list[str]:
+    """The modules no entry of ``layers`` places."""
+    return sorted(m for m in modules if layer_of(m, layers) is None)
 
 
 def upward_imports(graph, layers=LAYERS) -> list[tuple[str, str]]:
@@ -153,7 +173,7 @@ def graph():
 
 
 def test_every_module_has_a_layer(graph):
-    unplaced = sorted(m for m in graph.modules if layer_of(m) is None)
+    unplaced = unplaced_modules(graph.modules)
     assert not unplaced, f"place these modules in a layer of LAYERS: {unplaced}"
 
 
@@ -211,5 +231,16 @@ def test_the_checks_catch_an_upward_import_and_a_cycle():
     g.add_import(importer="pkg.a", imported="pkg.b")
     g.add_import(importer="pkg.b", imported="pkg.a")
     layers = (("top", ("pkg.top",)), ("low", ("pkg.low", "pkg.a", "pkg.b", "pkg")))
+    assert unplaced_modules(g.modules, layers) == []
     assert upward_imports(g, layers) == [("pkg.low", "pkg.top")]
     assert sorted(map(tuple, import_cycles(g))) == [("pkg.a", "pkg.b"), ("pkg.low", "pkg.top")]
+
+
+def test_an_unplaced_module_is_reported():
+    # a new module of vbi that no entry names is reported, whatever layer its siblings sit in;
+    # one inside a package placed whole (vbi.systems.*) is placed with it
+    modules = ["vbi", "vbi.cli", "vbi.brand_new", "vbi.systems.brand_new", "vbi.loopy"]
+    assert unplaced_modules(modules) == ["vbi.brand_new", "vbi.loopy"]
+    assert layer_of("vbi.systems.brand_new") == layer_of("vbi.systems")
+    # a package's name without ".*" places that module only
+    assert unplaced_modules(["pkg", "pkg.sub"], (("low", ("pkg",)),)) == ["pkg.sub"]

@@ -3,8 +3,8 @@
 A dataset is a folder::
 
     DATASET/
-      dataset.toml     [dataset] name, scenario; [[passage]] file, set; [[channel]] name, model,
-                       noise_rms
+      dataset.toml     [dataset] name, scenario, noise_record, time_shift_max_s; [[passage]]
+                       file, set; [[channel]] name, model, noise_rms, lowpass_hz
       scenario.toml    the declared model (an ordinary vbi scenario; not read here)
       *.csv            one file per passage: a column time_s, then one column per channel
 
@@ -15,6 +15,19 @@ Every mistake raises :class:`DatasetError` naming the file, the line (or row and
 what was expected. :func:`check_against_model` makes the checks that need the built model (the
 ``model`` columns exist in its output, each passage covers its run), still before any long
 simulation. :func:`write_dataset` writes a dataset in the same format (synthetic datasets).
+
+The compared band and the noise (:mod:`vbi.loop.band`): ``[[channel]] lowpass_hz`` (a
+zero-phase low-pass applied to measured and model alike, below every passage's Nyquist
+frequency); ``[dataset] noise_record = "quiet.csv"`` (a record without a train, same columns
+and format as a passage file) from which each channel's noise level is taken, the standard
+deviation of the record after the channel's low-pass. Where both a record and ``noise_rms``
+are given, the record wins (it is measured through the same filter as the compared signals);
+``noise_rms`` alone is taken as the noise in the compared band, not rescaled.
+
+``[dataset] time_shift_max_s``: the bound of each passage's arrival-time shift, which the loop
+fits first (:mod:`vbi.loop.registration`; default :data:`DEFAULT_TIME_SHIFT_MAX_S`, or a
+quarter of the shortest record if that is less; 0 turns registration off); it must be shorter
+than every record.
 
 Lines are counted from 1 as an editor shows them; in a passage file the header is line 1 and
 the first data row is line 2.
@@ -31,15 +44,18 @@ import re
 import shutil
 import tomllib
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
+from vbi.loop.band import noise_levels
+
 __all__ = [
     "DATASET_FILE",
+    "DEFAULT_TIME_SHIFT_MAX_S",
     "MIN_SAMPLES",
     "TIME_COLUMN",
     "Channel",
@@ -55,11 +71,13 @@ DATASET_FILE = "dataset.toml"
 TIME_COLUMN = "time_s"
 MIN_SAMPLES = 16
 """Default least number of samples of a passage (Welch spectra need several segments)."""
+DEFAULT_TIME_SHIFT_MAX_S = 0.5
+"""Default bound of the arrival-time shift [s] (hand-cut windows: +-0.1 s is typical)."""
 
 _TOP_KEYS = ("dataset", "passage", "channel")
-_DATASET_KEYS = ("name", "scenario", "description")
+_DATASET_KEYS = ("name", "scenario", "description", "noise_record", "time_shift_max_s")
 _PASSAGE_KEYS = ("file", "set")
-_CHANNEL_KEYS = ("name", "model", "noise_rms")
+_CHANNEL_KEYS = ("name", "model", "noise_rms", "lowpass_hz")
 
 
 class DatasetError(ValueError):
@@ -78,11 +96,15 @@ class Channel:
         Column of the model's ``Result.data`` it is compared with.
     noise_rms : float or None
         Sensor noise standard deviation, in the channel's unit (None: not declared).
+    lowpass_hz : float or None
+        Cutoff of the zero-phase low-pass applied to measured and model before any residual
+        [Hz] (None: the full band; :mod:`vbi.loop.band`).
     """
 
     name: str
     model: str
     noise_rms: float | None = None
+    lowpass_hz: float | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -142,6 +164,13 @@ class Dataset:
         In the order of ``dataset.toml``; names are unique.
     description : str
         Optional ``[dataset] description``.
+    noise_record : pathlib.Path or None
+        ``[dataset] noise_record``: a quiet record (absolute path).
+    record_noise : dict
+        ``{channel: std of the noise record after the channel's low-pass}`` (empty without a
+        record).
+    time_shift_max_s : float or None
+        ``[dataset] time_shift_max_s`` as declared (None: the default, :attr:`shift_bound_s`).
     """
 
     name: str
@@ -150,6 +179,9 @@ class Dataset:
     passages: list[Passage]
     channels: list[Channel]
     description: str = ""
+    noise_record: Path | None = None
+    record_noise: dict[str, float] = field(default_factory=dict)
+    time_shift_max_s: float | None = None
 
     @property
     def channel_names(self) -> list[str]:
@@ -163,8 +195,24 @@ class Dataset:
 
     @property
     def noise_rms(self) -> dict[str, float]:
-        """``{channel name: noise standard deviation}`` (0.0 where not declared)."""
-        return {c.name: (c.noise_rms or 0.0) for c in self.channels}
+        """``{channel name: noise standard deviation}`` in the compared band: from the noise
+        record where the dataset names one (it wins over ``noise_rms``), else the declared
+        ``noise_rms`` (0.0 where not declared)."""
+        return {c.name: self.record_noise.get(c.name, c.noise_rms or 0.0) for c in self.channels}
+
+    @property
+    def lowpass_hz(self) -> dict[str, float | None]:
+        """``{channel name: low-pass cutoff [Hz] or None}``."""
+        return {c.name: c.lowpass_hz for c in self.channels}
+
+    @property
+    def shift_bound_s(self) -> float:
+        """Bound of the arrival-time shift [s]: ``time_shift_max_s`` as declared, else
+        :data:`DEFAULT_TIME_SHIFT_MAX_S` or a quarter of the shortest record, the lesser."""
+        if self.time_shift_max_s is not None:
+            return self.time_shift_max_s
+        shortest = min(float(p.time_s[-1] - p.time_s[0]) for p in self.passages)
+        return min(DEFAULT_TIME_SHIFT_MAX_S, 0.25 * shortest)
 
     def channel(self, name: str) -> Channel:
         """The channel called ``name`` (KeyError listing the names otherwise)."""
@@ -304,6 +352,48 @@ def _noise(v: Any, what: str, path: Path, line: int | None) -> float | None:
             "(the sensor noise standard deviation, in the channel's unit)"
         )
     return float(v)
+
+
+def _positive(v: Any, what: str, key: str, path: Path, line: int | None, hint: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v) or v <= 0:
+        raise DatasetError(
+            f"{_where(path, line)}: {what} {key} = {v!r}: must be a number > 0 {hint}"
+        )
+    return float(v)
+
+
+def _uniform_rate(t: np.ndarray) -> float | None:
+    """``1 / median(dt)`` if every step is within 0.1 % of the median step, else None."""
+    dt = np.diff(t)
+    med = float(np.median(dt))
+    return 1.0 / med if np.max(np.abs(dt - med)) <= 1e-3 * med else None
+
+
+def _check_band(
+    channels: Sequence[Channel],
+    records: Sequence[tuple[Path, pd.DataFrame]],
+    path: Path,
+    loc: _Locator,
+) -> None:
+    """Every low-pass below the Nyquist frequency of every record, on uniform time bases."""
+    for i, ch in enumerate(channels):
+        if ch.lowpass_hz is None:
+            continue
+        line = loc.key("channel", i, "lowpass_hz")
+        for rpath, frame in records:
+            fs = _uniform_rate(frame.index.to_numpy(dtype=float))
+            if fs is None:
+                raise DatasetError(
+                    f"{_where(path, line)}: [[channel]] #{i + 1} ({ch.name!r}) lowpass_hz needs "
+                    f"uniformly sampled records; {rpath} has steps that differ from its median "
+                    "step by more than 0.1 %"
+                )
+            if ch.lowpass_hz >= 0.5 * fs:
+                raise DatasetError(
+                    f"{_where(path, line)}: [[channel]] #{i + 1} ({ch.name!r}) lowpass_hz = "
+                    f"{ch.lowpass_hz!r}: at or above the Nyquist frequency {0.5 * fs:g} Hz of "
+                    f"{rpath} (sampled at {fs:g} Hz); allowed: 0 < lowpass_hz < {0.5 * fs:g}"
+                )
 
 
 def _array_of_tables(data: Mapping, key: str, path: Path) -> list:
@@ -471,6 +561,13 @@ def load_dataset(path: str | Path, *, min_samples: int = MIN_SAMPLES) -> Dataset
         cname = _string(tab, "name", what, toml_path, loc.key("channel", i, "name"))
         model = _string(tab, "model", what, toml_path, loc.key("channel", i, "model"))
         noise = _noise(tab.get("noise_rms"), what, toml_path, loc.key("channel", i, "noise_rms"))
+        cutoff = None
+        if "lowpass_hz" in tab:
+            cutoff = _positive(
+                tab["lowpass_hz"], what, "lowpass_hz", toml_path,
+                loc.key("channel", i, "lowpass_hz"),
+                "(the cutoff of the zero-phase low-pass, in Hz, below the Nyquist frequency)",
+            )  # fmt: skip
         if cname == TIME_COLUMN:
             raise DatasetError(
                 f"{_where(toml_path, loc.key('channel', i, 'name'))}: {what} name = {cname!r}: "
@@ -482,7 +579,7 @@ def load_dataset(path: str | Path, *, min_samples: int = MIN_SAMPLES) -> Dataset
                     f"{_where(toml_path, loc.key('channel', i, 'name'))}: {what} name = {cname!r} "
                     f"repeats [[channel]] #{j + 1}: channel names must be unique"
                 )
-        channels.append(Channel(cname, model, noise))
+        channels.append(Channel(cname, model, noise, cutoff))
 
     specs: list[tuple[str, dict[str, Any], Path]] = []
     for i, tab in enumerate(_array_of_tables(data, "passage", toml_path)):
@@ -516,7 +613,44 @@ def load_dataset(path: str | Path, *, min_samples: int = MIN_SAMPLES) -> Dataset
             )
         frame = _read_passage(fpath, names, min_samples)
         passages.append(Passage(file, overrides, frame, fpath))
-    return Dataset(name, root, scenario, passages, channels, description)
+    records = [(p.path, p.data) for p in passages]
+    noise_path, record_noise = None, {}
+    if "noise_record" in head:
+        nline = loc.key("dataset", None, "noise_record")
+        nfile = _string(head, "noise_record", "[dataset]", toml_path, nline)
+        noise_path = (root / nfile).resolve()
+        if not noise_path.is_file():
+            raise DatasetError(
+                f"{_where(toml_path, nline)}: [dataset] noise_record = {nfile!r}: file "
+                f"{noise_path} does not exist"
+            )
+        quiet = _read_passage(noise_path, names, min_samples)
+        records.append((noise_path, quiet))
+    _check_band(channels, records, toml_path, loc)
+    if noise_path is not None:
+        record_noise = noise_levels(quiet, {c.name: c.lowpass_hz for c in channels})
+    shift_max = None
+    if "time_shift_max_s" in head:
+        sline = loc.key("dataset", None, "time_shift_max_s")
+        v = head["time_shift_max_s"]
+        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v) or v < 0:
+            raise DatasetError(
+                f"{_where(toml_path, sline)}: [dataset] time_shift_max_s = {v!r}: must be a "
+                "number >= 0 [s] (the bound of each passage's arrival-time shift; 0: none)"
+            )
+        shift_max = float(v)
+        for p in passages:
+            length = float(p.time_s[-1] - p.time_s[0])
+            if shift_max >= length:
+                raise DatasetError(
+                    f"{_where(toml_path, sline)}: [dataset] time_shift_max_s = {v!r} s is not "
+                    f"shorter than the record {p.file} ({length:g} s): allowed 0 <= "
+                    f"time_shift_max_s < {length:g}"
+                )
+    return Dataset(
+        name, root, scenario, passages, channels, description, noise_path, record_noise,
+        shift_max,
+    )  # fmt: skip
 
 
 def check_against_model(
@@ -615,6 +749,13 @@ def _toml_value(v: Any) -> str:
     raise TypeError(f"cannot write {v!r} ({type(v).__name__}) as a TOML value")
 
 
+def _write_csv(path: Path, frame: pd.DataFrame, names: Sequence[str]) -> None:
+    table = frame.set_index(TIME_COLUMN) if TIME_COLUMN in frame.columns else frame
+    table = table[list(names)].copy()
+    table.index = pd.Index(np.asarray(table.index, dtype=float), name=TIME_COLUMN)
+    table.to_csv(path, float_format="%.17g")
+
+
 def write_dataset(
     root: str | Path,
     *,
@@ -624,6 +765,8 @@ def write_dataset(
     scenario: str = "scenario.toml",
     scenario_source: str | Path | None = None,
     description: str = "",
+    noise_record: tuple[str, pd.DataFrame] | None = None,
+    time_shift_max_s: float | None = None,
 ) -> Path:
     """Write a dataset folder in the contract's format (synthetic datasets, tests).
 
@@ -644,6 +787,10 @@ def write_dataset(
         A scenario file to copy to ``root / scenario`` (otherwise the caller writes it).
     description : str
         Optional ``[dataset] description``.
+    noise_record : (file, frame), optional
+        A quiet record to write and name as ``[dataset] noise_record``.
+    time_shift_max_s : float, optional
+        ``[dataset] time_shift_max_s`` [s].
 
     Returns
     -------
@@ -655,15 +802,17 @@ def write_dataset(
     lines = ["[dataset]", f"name = {_toml_value(name)}", f"scenario = {_toml_value(scenario)}"]
     if description:
         lines.append(f"description = {_toml_value(description)}")
+    if time_shift_max_s is not None:
+        lines.append(f"time_shift_max_s = {_toml_value(float(time_shift_max_s))}")
     names = [c.name for c in channels]
+    if noise_record is not None:
+        lines.append(f"noise_record = {_toml_value(noise_record[0])}")
+        _write_csv(out / noise_record[0], noise_record[1], names)
     for file, overrides, frame in passages:
         lines += ["", "[[passage]]", f"file = {_toml_value(file)}"]
         if overrides:
             lines.append(f"set = {_toml_value(dict(overrides))}")
-        table = frame.set_index(TIME_COLUMN) if TIME_COLUMN in frame.columns else frame
-        table = table[names].copy()
-        table.index = pd.Index(np.asarray(table.index, dtype=float), name=TIME_COLUMN)
-        table.to_csv(out / file, float_format="%.17g")
+        _write_csv(out / file, frame, names)
     for c in channels:
         lines += [
             "",
@@ -673,6 +822,8 @@ def write_dataset(
         ]
         if c.noise_rms is not None:
             lines.append(f"noise_rms = {_toml_value(float(c.noise_rms))}")
+        if c.lowpass_hz is not None:
+            lines.append(f"lowpass_hz = {_toml_value(float(c.lowpass_hz))}")
     (out / DATASET_FILE).write_text("\n".join(lines) + "\n", encoding="utf-8")
     if scenario_source is not None:
         shutil.copyfile(scenario_source, out / scenario)

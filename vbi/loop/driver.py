@@ -36,11 +36,13 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from vbi.loop.band import band_limit, lowpass
 from vbi.loop.dataset import Dataset, load_dataset
 from vbi.loop.effects import Candidate, candidates, expand, layout, vehicle_model
 from vbi.loop.fit import Evaluation, FitResult, Objective, fit, screen
+from vbi.loop.holdout import effect_holdout, shift_holdout
 from vbi.loop.passages import Job, PassageSimulator
-from vbi.loop.residual import PassageResidual, combined_error, passage_residual
+from vbi.loop.residual import PassageResidual, combined_error
 from vbi.loop.signatures import Signatures, compute_signatures
 from vbi.overrides import apply_overrides
 from vbi.scenario import Scenario, load_scenario
@@ -57,6 +59,8 @@ class AcceptedEffect:
     improvement: float
     held_out: list[float]
     overrides: list[dict]
+    #: leave-one-channel-out of its per-passage parameters (:func:`vbi.loop.holdout.effect_holdout`)
+    held_out_channels: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass
@@ -91,6 +95,27 @@ class LoopReport:
     after: list[Evaluation] = field(default_factory=list)
     log: list[str] = field(default_factory=list)
     updated_overrides: list[dict] = field(default_factory=list)
+    #: registered arrival-time shift of each passage [s] and its bound (0: not registered)
+    time_shift_s: dict[str, float] = field(default_factory=dict)
+    time_shift_max_s: float = 0.0
+    #: the shift's leave-one-channel-out (:func:`vbi.loop.holdout.shift_holdout`)
+    shift_held_out: dict[str, Any] = field(default_factory=dict)
+
+    def held_out(self) -> dict[str, Any]:
+        """Both hold-outs: leave-one-passage-out gains of each effect's shared parameters,
+        leave-one-channel-out errors of the per-passage ones (shift, effect entries)."""
+        names = [p.name for p in self.dataset.passages]
+        return {
+            "time_shift": self.shift_held_out,
+            "effects": [
+                {
+                    "effect": e.candidate.label,
+                    "passages": dict(zip(names, e.held_out, strict=False)),
+                    "channels": e.held_out_channels,
+                }
+                for e in self.effects
+            ],
+        }
 
     def findings(self) -> dict[str, Any]:
         """The ``findings.json`` document."""
@@ -117,6 +142,9 @@ class LoopReport:
             "threshold": self.threshold,
             "false_addition_rate": self.false_addition_rate,
             "simulations": self.simulations,
+            "time_shift_s": self.time_shift_s,
+            "time_shift_max_s": self.time_shift_max_s,
+            "held_out": self.held_out(),
         }
 
 
@@ -169,7 +197,8 @@ class _Calibration:
                     for c in obj.channels:
                         n = r.channels[c].n_samples
                         w = 1.0 / math.sqrt(n_ch * counts[c] * obj.power[c])
-                        parts.append(w * obj.noise[c] * self.rng.standard_normal(n))
+                        parts.append(w * obj.noise[c] * _in_band(self.rng.standard_normal(n),
+                                                                 obj.cutoffs[c], r))  # fmt: skip
                 out.append(np.concatenate(parts))
             return out
         # unknown profile: fresh irregularity draws of the current model, with noise
@@ -187,8 +216,8 @@ class _Calibration:
                     col = obj.columns[c]
                     y = np.interp(t, dd.index.to_numpy(float), dd[col].to_numpy(float))
                     fake[c] = y + obj.noise[c] * self.rng.standard_normal(t.size)
-                frame = pd.DataFrame(fake, index=p.data.index)
-                res.append(passage_residual(frame, self.base.data[i], obj.columns, obj.noise))
+                frame = band_limit(pd.DataFrame(fake, index=p.data.index), obj.cutoffs)
+                res.append(obj.compare(i, frame, self.base.data[i]))
             out.append(obj.vector(res))
             self.residual_sets.append(res)
         return out
@@ -219,6 +248,31 @@ class _Calibration:
         return float(
             np.mean([self.obj.noise[c] ** 2 / self.obj.power[c] for c in self.obj.channels])
         )
+
+
+def _in_band(noise: np.ndarray, cutoff: float | None, r: PassageResidual) -> np.ndarray:
+    """Unit white noise through the channel's low-pass, rescaled to unit variance (the noise
+    level is measured in the compared band)."""
+    if cutoff is None:
+        return noise
+    y = lowpass(noise, r.aligned.sample_rate_hz, cutoff)
+    return y / max(float(np.std(y)), 1e-300)
+
+
+def _register(obj: Objective, ev: Evaluation, passages: list[int], note) -> Evaluation:
+    """Fit every passage's arrival-time shift first (no simulation) and re-evaluate."""
+    if obj.shift_bound_s <= 0.0:
+        return ev
+    regs = obj.register(ev.data, passages)
+    note(
+        f"time registration (|shift| <= {obj.shift_bound_s:g} s): "
+        + ", ".join(
+            f"{obj.dataset.passages[p].name} {g.shift_s:+.5f} s"
+            + (" (at bound)" if g.at_bound else "")
+            for p, g in zip(passages, regs, strict=True)
+        )
+    )
+    return obj.evaluate(None, None, passages)
 
 
 def run_loop(
@@ -278,7 +332,7 @@ def run_loop(
         say(msg)
 
     try:
-        base = obj.evaluate(None, None, passages)
+        base = _register(obj, obj.evaluate(None, None, passages), passages, note)
         before = [base]
         error_before = _errors(base.residuals, form)
         by_passage_before = {r.passage: _errors([r], form) for r in base.residuals}
@@ -336,7 +390,7 @@ def run_loop(
                 break
             accepted.append(found)
             sim.accept(found.overrides)
-            current = obj.evaluate(None, None, passages)
+            current = _register(obj, obj.evaluate(None, None, passages), passages, note)
             note(
                 f"accept {found.candidate.label} {found.parameters}: e_all = "
                 f"{_errors(current.residuals, form)['all']:.4g}"
@@ -376,6 +430,9 @@ def run_loop(
             after=[current],
             log=lines,
             updated_overrides=list(sim.accepted),
+            time_shift_s={ds.passages[p].name: obj.shift_s[p] for p in passages},
+            time_shift_max_s=obj.shift_bound_s,
+            shift_held_out=shift_holdout(obj, current, passages),
         )
     finally:
         sim.close()
@@ -424,6 +481,7 @@ def _try(
             + ")",
             gain,
         )
+    held_channels = effect_holdout(obj, c, passages, res)
     values = expand(c, res.x, n)
     base_scenarios = [obj.sim.scenario_for(Job(p)) for p in range(n)]
     overrides = [c.overrides(values[p], base_scenarios[p]) for p in range(n)]
@@ -437,7 +495,7 @@ def _try(
             name = obj.dataset.passages[own].name
             params.setdefault(p.name, {})[name] = float(res.x[i])
             unc.setdefault(p.name, {})[name] = float(res.std[i])
-    return AcceptedEffect(c, params, unc, gain, held or [], overrides)
+    return AcceptedEffect(c, params, unc, gain, held or [], overrides, held_channels)
 
 
 def _held_out(

@@ -13,6 +13,11 @@ The residual vector ``r``:
   whose value for clean data is about the number of bands, so that low bands of few degrees
   of freedom, where one draw of the profile scatters most, weigh least.
 
+Before any residual, measured and model alike are low-passed to the compared band
+(:mod:`vbi.loop.band`, ``[[channel]] lowpass_hz``), and in the time form each passage's model
+is shifted by its registered arrival time (:mod:`vbi.loop.registration`, :meth:`Objective.
+register`): the model is compared on the record's samples inside its run, as ``s(t - tau)``.
+
 In the time form ``|r|^2`` is the pooled squared error of the report plus the noise; in the
 spectral form the report's error is computed from the same band powers without the weights.
 
@@ -37,9 +42,11 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import least_squares
 
+from vbi.loop.band import band_limit, lowpass
 from vbi.loop.dataset import Dataset
 from vbi.loop.effects import Candidate, expand, layout
 from vbi.loop.passages import Job, PassageSimulator
+from vbi.loop.registration import Registration, model_on_times, register
 from vbi.loop.residual import PassageResidual, passage_residual
 
 FORMS = ("time", "spectral")
@@ -107,10 +114,17 @@ class Objective:
         self.columns = ds.model_columns
         self.noise = ds.noise_rms
         self.channels = ds.channel_names
+        self.cutoffs = ds.lowpass_hz
+        #: the records in the compared band
+        self.measured = [band_limit(p.data, self.cutoffs) for p in ds.passages]
+        #: each passage's registered arrival-time shift [s] (time form; :meth:`register`)
+        self.shift_s = [0.0] * len(ds.passages)
+        self.registrations: list[Registration | None] = [None] * len(ds.passages)
+        self.shift_bound_s = ds.shift_bound_s if form == "time" else 0.0
         # noise-free signal power of each channel, over all passages (fixed weights)
         power = {}
         for c in self.channels:
-            x = np.concatenate([p.data[c].to_numpy(dtype=float) for p in ds.passages])
+            x = np.concatenate([m[c].to_numpy(dtype=float) for m in self.measured])
             power[c] = max(float(np.mean(x * x)) - self.noise[c] ** 2, 1e-30)
         self.power = power
         #: the part of |r|^2 that sensor noise alone gives (time form)
@@ -135,18 +149,79 @@ class Objective:
             out.append(Job(p, tuple(sorted(ov.items(), key=lambda kv: kv[0]))))
         return out
 
+    # ------------------------------------------------------------------ band and shift
+    def _band(self, y: np.ndarray, fs: float) -> np.ndarray:
+        """Channel columns ``(n, C)`` in the compared band."""
+        out = y.copy()
+        for j, c in enumerate(self.channels):
+            if self.cutoffs[c] is not None:
+                out[:, j] = lowpass(y[:, j], fs, float(self.cutoffs[c]))
+        return out
+
+    def _model_series(self, p: int, data: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
+        ts = data.index.to_numpy(dtype=float)
+        ys = data[[self.columns[c] for c in self.channels]].to_numpy(dtype=float)
+        keep = np.r_[np.diff(ts) > 0.0, True]  # repeated times: keep the last row
+        return ts[keep], ys[keep]
+
+    def _record_times(self, p: int, ts: np.ndarray) -> np.ndarray:
+        """The record's times inside the run ``[ts[0], ts[-1]]``."""
+        t = self.measured[p].index.to_numpy(dtype=float)
+        return t[(t >= ts[0] - 1e-9) & (t <= ts[-1] + 1e-9)]
+
+    def on_record(self, p: int, data: pd.DataFrame, shift_s: float | None = None) -> pd.DataFrame:
+        """Passage ``p``'s model as compared: on the record's samples inside its run, shifted
+        by ``shift_s`` (default the registered shift) and in the compared band; ``data``
+        itself when neither applies."""
+        tau = self.shift_s[p] if shift_s is None else float(shift_s)
+        if tau == 0.0 and all(f is None for f in self.cutoffs.values()):
+            return data
+        ts, ys = self._model_series(p, data)
+        t = self._record_times(p, ts)
+        fs = self.dataset.passages[p].sample_rate_hz
+        y = self._band(model_on_times(t, ts, ys, tau), fs)
+        cols = [self.columns[c] for c in self.channels]
+        frame = pd.DataFrame(y, index=pd.Index(t, name=data.index.name), columns=cols)
+        return frame.loc[:, ~frame.columns.duplicated()]
+
+    def register(
+        self, data: Sequence[pd.DataFrame], passages: Sequence[int], *, leave_out: str = ""
+    ) -> list[Registration]:
+        """Fit each passage's shift (:func:`vbi.loop.registration.register`, bound
+        :attr:`shift_bound_s`) against the model series ``data``; stored in :attr:`shift_s`
+        unless ``leave_out`` names a channel (fitted on the other channels, not stored)."""
+        out = []
+        for p, d in zip(passages, data, strict=True):
+            ts, ys = self._model_series(p, d)
+            t = self._record_times(p, ts)
+            m = self.measured[p].loc[t, self.channels].to_numpy(dtype=float)
+            w = np.array([0.0 if c == leave_out else 1.0 / self.power[c] for c in self.channels])
+            fs = self.dataset.passages[p].sample_rate_hz
+            reg = register(
+                t, m, ts, ys, max_shift_s=self.shift_bound_s, weights=w,
+                band=lambda y, fs=fs: self._band(y, fs),
+            )  # fmt: skip
+            if not leave_out:
+                self.shift_s[p] = reg.shift_s
+                self.registrations[p] = reg
+            out.append(reg)
+        return out
+
+    def compare(
+        self, p: int, measured: pd.DataFrame, data: pd.DataFrame, shift_s: float | None = None
+    ) -> PassageResidual:
+        """Residual of a record of passage ``p`` (in the compared band) against model
+        ``data`` (:meth:`on_record`)."""
+        return passage_residual(
+            measured,
+            self.on_record(p, data, shift_s),
+            self.columns,
+            self.noise,
+            passage=self.dataset.passages[p].name,
+        )
+
     def residuals(self, data: Sequence[pd.DataFrame], passages) -> list[PassageResidual]:
-        ds = self.dataset
-        return [
-            passage_residual(
-                ds.passages[p].data,
-                d,
-                self.columns,
-                self.noise,
-                passage=ds.passages[p].name,
-            )
-            for p, d in zip(passages, data, strict=True)
-        ]
+        return [self.compare(p, self.measured[p], d) for p, d in zip(passages, data, strict=True)]
 
     def vector(self, residuals: Sequence[PassageResidual]) -> np.ndarray:
         """The weighted residual vector of ``residuals`` (module docstring)."""

@@ -1,0 +1,228 @@
+"""The compared band (vbi.loop.band: lowpass_hz, noise_record) and the time registration
+(vbi.loop.registration, [dataset] time_shift_max_s) of the measured-data loop (issue 20,
+items 6 and 7)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from vbi.loop.band import LOWPASS_ORDER, lowpass, noise_levels
+from vbi.loop.dataset import Channel, DatasetError, load_dataset, write_dataset
+from vbi.loop.driver import run_loop
+from vbi.loop.registration import model_on_times, register
+from vbi.loop.synthetic import make_dataset
+
+FS = 1024.0
+SPEED = 72.0  # km/h: 20 m/s
+START = -10.0
+
+
+def moving_force_scenario(*, sensors_gain: dict | None = None) -> dict:
+    """Four moving axle forces (two bogies 15 m apart) on a 20 m simply supported steel beam
+    (8 modes, 2 % damping), sensors at the quarter points and mid-span, logged at 1024 Hz."""
+    sc = {
+        "name": "mf_registration",
+        "simulation": {
+            "integrator": "radau3",
+            "fixed_step": True,
+            "time_step_s": 1.0 / FS,
+            "output_rate_hz": FS,
+            "duration_s": 3.0,
+        },
+        "bridge": {
+            "kind": "simply_supported",
+            "spans_m": [20.0],
+            "youngs_modulus_Pa": 2.1e11,
+            "second_moment_m4": 0.05,
+            "mass_per_length_kg_per_m": 8000.0,
+            "n_modes": 8,
+            "damping_ratio": 0.02,
+            "sensors_m": {"a": 5.0, "b": 10.0, "c": 15.0},
+        },
+        "vehicle": {
+            "kind": "moving_force",
+            "speed_kmh": SPEED,
+            "start_m": START,
+            "loads_N": [1.0e5, 1.0e5, 1.5e5, 1.5e5],
+            "offsets_m": [0.0, 2.5, 15.0, 17.5],
+        },
+        "irregularity": {"kind": "none"},
+    }
+    if sensors_gain:
+        sc["sensors"] = {"gain": sensors_gain}
+    return sc
+
+
+CHANNELS = [
+    ("ua", "bridge_a_displacement_m", 2e-5),
+    ("ub", "bridge_b_displacement_m", 2e-5),
+    ("uc", "bridge_c_displacement_m", 2e-5),
+]
+
+
+def shifted_dataset(root, shifts, *, speeds=(SPEED,) * 2, seed=0, truth=None, sc=None):
+    """Passages whose records start ``shifts`` [s] early (the train arrives later by the
+    shift): simulated from ``start_m - v shift``, declared at ``start_m``."""
+    passages = [{"vehicle.speed_kmh": v} for v in speeds]
+    per = [{"vehicle.start_m": START - v / 3.6 * s} for v, s in zip(speeds, shifts, strict=True)]
+    return make_dataset(
+        root,
+        scenario=sc or moving_force_scenario(),
+        passages=passages,
+        channels=CHANNELS,
+        truth=truth,
+        truth_per_passage=per,
+        seed=seed,
+    )
+
+
+# ------------------------------------------------------------------ the low-pass
+def test_lowpass_halves_the_amplitude_at_the_cutoff_and_keeps_the_phase():
+    # forward-backward Butterworth: |H|^2 of the order-4 design, 1/2 at the cutoff exactly;
+    # a tone of 20 Hz through a 20 Hz cutoff: measured 0.50000 (middle of a 20 s record)
+    t = np.arange(0.0, 20.0, 1.0 / FS)
+    mid = slice(4096, -4096)
+    for f, expected in ((20.0, 0.5), (5.0, 1.0 / (1.0 + 0.25 ** (2 * LOWPASS_ORDER)))):
+        y = lowpass(np.sin(2 * np.pi * f * t), FS, 20.0)
+        amp = np.sqrt(2.0 * np.mean(y[mid] ** 2))
+        assert amp == pytest.approx(expected, abs=1e-4)  # measured error < 1e-5
+        # zero phase: the filtered tone crosses zero where the tone does (< 1e-4 sample)
+        ref = np.sin(2 * np.pi * f * t[mid])
+        assert float(np.max(np.abs(y[mid] / expected - ref))) < 1e-3
+    with pytest.raises(ValueError, match="Nyquist"):
+        lowpass(np.zeros(100), FS, 512.0)
+
+
+def test_noise_level_of_a_quiet_record_is_taken_in_the_band():
+    # a quiet record of a 2 Hz line of amplitude A plus a 98 Hz generator line of amplitude
+    # 10 A: through a 20 Hz low-pass the std is A / sqrt(2) (pass-band gain 1 - 4e-12 at
+    # 2 Hz; 98 Hz attenuated by 1 / (1 + 4.9^8), 3e-6): measured relative error 1.3e-3
+    # (the filter's transients at the record's edges, 27 samples of odd padding)
+    t = np.arange(0.0, 24.0, 1.0 / FS)
+    a = 1e-6
+    rec = pd.DataFrame(
+        {"s": a * np.sin(2 * np.pi * 2 * t) + 10 * a * np.sin(2 * np.pi * 98 * t)},
+        index=pd.Index(t, name="time_s"),
+    )
+    level = noise_levels(rec, {"s": 20.0})["s"]
+    assert level == pytest.approx(a / math.sqrt(2.0), rel=4e-3)
+    assert noise_levels(rec, {"s": None})["s"] == pytest.approx(a * math.sqrt(101 / 2), rel=1e-3)
+
+
+def _tiny(tmp_path, *, lowpass_hz=20.0, noise_record=True, shift=None, drop=None):
+    t = np.arange(0.0, 2.0, 1.0 / FS)
+    frame = pd.DataFrame({"x": np.sin(t), "y": np.cos(t)}, index=pd.Index(t))
+    quiet = frame.copy() * 1e-3
+    chans = [Channel("x", "mx", 0.1, lowpass_hz), Channel("y", "my", None, None)]
+    root = tmp_path / "ds"
+    write_dataset(
+        root,
+        name="tiny",
+        passages=[("p.csv", {}, frame)],
+        channels=chans,
+        noise_record=("quiet.csv", quiet) if noise_record else None,
+        time_shift_max_s=shift,
+    )
+    (root / "scenario.toml").write_text("")
+    if drop:
+        quiet.drop(columns=[drop]).rename_axis("time_s").to_csv(root / "quiet.csv")
+    return root
+
+
+def test_the_noise_record_wins_over_noise_rms_and_is_low_passed(tmp_path):
+    ds = load_dataset(_tiny(tmp_path))
+    assert ds.lowpass_hz == {"x": 20.0, "y": None}
+    quiet = pd.read_csv(ds.noise_record, index_col=0)
+    expected = noise_levels(quiet, ds.lowpass_hz)
+    assert ds.noise_rms == pytest.approx(expected, rel=1e-12)
+    assert ds.noise_rms["x"] != 0.1  # the declared noise_rms loses to the record
+
+
+@pytest.mark.parametrize(
+    ("kw", "words"),
+    [
+        ({"lowpass_hz": 512.0}, ["lowpass_hz = 512.0", "Nyquist", "512", "line"]),
+        ({"lowpass_hz": 900.0}, ["lowpass_hz = 900.0", "Nyquist"]),
+        ({"lowpass_hz": -3.0}, ["lowpass_hz = -3.0", "> 0"]),
+        ({"drop": "y"}, ["quiet.csv", "line 1", "'y'"]),
+        ({"shift": 2.5}, ["time_shift_max_s = 2.5", "shorter than the record p.csv"]),
+        ({"shift": -0.1}, ["time_shift_max_s = -0.1", ">= 0"]),
+    ],
+)
+def test_bad_band_and_shift_keys_name_the_key(tmp_path, kw, words):
+    with pytest.raises(DatasetError) as err:
+        load_dataset(_tiny(tmp_path, **kw))
+    for w in words:
+        assert w in str(err.value), str(err.value)
+
+
+# ------------------------------------------------------------------ registration
+def test_model_on_times_shifts_and_holds_the_ends():
+    tm = np.linspace(0.0, 1.0, 11)
+    y = 2.0 * tm + 1.0
+    out = model_on_times(np.array([-1.0, 0.25, 0.5, 2.0]), tm, y, shift_s=0.1)
+    # y(t - 0.1), linear: exact; held at y(0) = 1 and y(1) = 3 outside
+    assert out == pytest.approx([1.0, 1.3, 1.8, 3.0], abs=1e-14)
+
+
+def test_a_pulse_train_shifted_by_a_known_amount_is_registered_to_a_thousandth_sample():
+    # noise-free: the least squares refinement finds 0.137 s to 1e-3 sample (xatol)
+    t = np.arange(0.0, 5.0, 1.0 / FS)
+
+    def s(t):
+        return np.exp(-(((t - 2.0) / 0.15) ** 2)) * np.sin(6 * np.pi * t) + np.exp(
+            -(((t - 2.5) / 0.1) ** 2)
+        )
+
+    m = np.c_[s(t - 0.137), 3 * s(t - 0.137)]
+    reg = register(t, m, t, np.c_[s(t), 3 * s(t)], max_shift_s=0.5)
+    assert reg.lag_samples == 140 and not reg.at_bound
+    assert reg.shift_s * FS == pytest.approx(0.137 * FS, abs=2e-3)  # measured 1e-5 sample
+    bound = register(t, m, t, np.c_[s(t), 3 * s(t)], max_shift_s=0.1)
+    assert bound.at_bound and bound.shift_s == pytest.approx(0.1, abs=1e-3 / FS)
+
+
+def test_shifted_windows_of_a_moving_force_dataset_are_registered_within_one_sample(tmp_path):
+    # the issue's test: passages recorded with the train arriving 0.137 s later and 0.061 s
+    # earlier than declared (noise 2e-5 m, 2 % of the 1 mm peaks, 30 Hz low-pass and a noise
+    # record named in dataset.toml); the loop registers them first. Measured: errors
+    # 0.001 and 0.04 samples at 1024 Hz; tolerance one sample (the issue's)
+    shifts = (0.137, -0.061)
+    root = shifted_dataset(tmp_path / "ds", shifts)
+    text = (root / "dataset.toml").read_text()
+    text = text.replace("noise_rms = 2e-05", "noise_rms = 2e-05\nlowpass_hz = 30.0")
+    rng = np.random.default_rng(7)
+    t = np.arange(0.0, 4.0, 1.0 / FS)
+    quiet = pd.DataFrame({c: 2e-5 * rng.standard_normal(t.size) for c, _, _ in CHANNELS}, index=t)
+    quiet.index.name = "time_s"
+    quiet.to_csv(root / "quiet.csv")
+    text = text.replace('scenario = "scenario.toml"', 'scenario = "scenario.toml"\n'
+                        'noise_record = "quiet.csv"')  # fmt: skip
+    (root / "dataset.toml").write_text(text)
+    ds = load_dataset(root)
+    # white noise of 2e-5 through 30 Hz of 512: std 2e-5 sqrt(B / 512), B the equivalent
+    # noise bandwidth of |H|^4 (about 0.97 f_c for order 8), 4.77e-6: measured 4.69e-6 to
+    # 4.89e-6 over the three channels (a 4 s record's scatter)
+    assert ds.noise_rms["ua"] == pytest.approx(2e-5 * math.sqrt(0.97 * 30 / 512), rel=0.05)
+    report = run_loop(ds, workers=1, max_effects=0, calibration_draws=20)
+    got = [report.time_shift_s[p.name] for p in ds.passages]
+    assert np.abs(np.subtract(got, shifts)) * FS == pytest.approx([0, 0], abs=1.0), got
+    findings = json.loads(json.dumps(report.findings()))
+    assert findings["time_shift_s"] == pytest.approx(
+        dict(zip(["pass_1", "pass_2"], got, strict=True))
+    )
+    assert findings["time_shift_max_s"] == 0.5
+    # leave-one-channel-out of the shift: each channel scored with the shift fitted on the
+    # other two; every error near the noise floor
+    held = findings["held_out"]["time_shift"]
+    for p in ("pass_1", "pass_2"):
+        for c in ("ua", "ub", "uc"):
+            assert abs(held[p][c]["shift_s"] - report.time_shift_s[p]) * FS < 1.0
+            assert held[p][c]["held_out"] < 0.05
+    # registered, the declared model explains the records: before it, it does not
+    assert report.error_before["all"] < 0.05

@@ -67,6 +67,12 @@ class SineModeShapes:
         dphi *= self.wavenumber_per_m * inside
         return phi, dphi
 
+    def curvature(self, s: np.ndarray) -> np.ndarray:
+        """Curvatures ``d2 phi / ds2 = -k^2 sin(k (s - s0))`` [1/m^2], shape (len(s), n_modes)."""
+        x = np.asarray(s, dtype=float)[:, None] - self.span_start_m
+        inside = (x >= 0.0) & (x <= self.span_length_m)
+        return -(self.wavenumber_per_m**2) * np.sin(self.wavenumber_per_m * x) * inside
+
 
 @dataclass(frozen=True)
 class TabulatedModeShapes:
@@ -88,12 +94,19 @@ class TabulatedModeShapes:
     slopes : ndarray, shape (n_grid, n_modes)
         ``d phi / ds`` at the grid points [1/m]. Estimated from the values (second-order
         finite differences) when not given.
+    taper_m : float
+        Length of the linear ramps beyond the grid ends [m].
+    curvatures : ndarray, shape (n_grid, n_modes), optional
+        ``d2 phi / ds2`` at the grid points [1/m^2] (e.g. from the beam elements' shape
+        functions), interpolated linearly between them (zero on the linear end ramps);
+        ``None`` when the shapes carry none (:meth:`curvature` then raises).
     """
 
     s_m: np.ndarray
     values: np.ndarray
     slopes: np.ndarray
     taper_m: float = 1.0
+    curvatures: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if not self.taper_m > 0:
@@ -107,6 +120,11 @@ class TabulatedModeShapes:
             raise ValueError(
                 f"values {self.values.shape} and slopes {self.slopes.shape} must both have "
                 f"shape (len(s_m)={s.size}, n_modes)"
+            )
+        if self.curvatures is not None and np.shape(self.curvatures) != self.values.shape:
+            raise ValueError(
+                f"curvatures {np.shape(self.curvatures)} must have the shape of values "
+                f"{self.values.shape}"
             )
 
     @classmethod
@@ -160,6 +178,125 @@ class TabulatedModeShapes:
         dphi = np.where(before, r0 * self.values[0], np.where(after, -r1 * self.values[-1], dphi))
         return phi, dphi
 
+    def curvature(self, s: np.ndarray) -> np.ndarray:
+        """Curvatures [1/m^2] at ``s``, shape (len(s), n_modes): the tabulated ones
+        interpolated linearly, zero off the grid (the end ramps are straight).
+
+        Raises
+        ------
+        ValueError
+            The shapes were tabulated without curvatures.
+        """
+        if self.curvatures is None:
+            raise ValueError(
+                "these tabulated mode shapes carry no curvatures (a modal table needs the "
+                "array 'vertical_curvature')"
+            )
+        s = np.asarray(s, dtype=float)
+        grid = self.s_m
+        i = np.clip(np.searchsorted(grid, s, side="right") - 1, 0, grid.size - 2)
+        t = ((s - grid[i]) / (grid[i + 1] - grid[i]))[:, None]
+        out = (1.0 - t) * self.curvatures[i] + t * self.curvatures[i + 1]
+        out *= ((s >= grid[0]) & (s <= grid[-1]))[:, None]
+        return out
+
+
+def has_curvature(shapes: ModeShapes | None) -> bool:
+    """Whether ``shapes`` give curvatures (:meth:`SineModeShapes.curvature`, or tabulated
+    shapes with :attr:`TabulatedModeShapes.curvatures`)."""
+    if isinstance(shapes, TabulatedModeShapes):
+        return shapes.curvatures is not None
+    return callable(getattr(shapes, "curvature", None))
+
+
+@dataclass(frozen=True)
+class SimplySupportedInfluence:
+    """Static influence lines of simply supported spans (closed form).
+
+    For a unit upward point force at ``a`` on a span ``[s0, s0 + L]`` (``b = L - a``, local
+    coordinates) the upward deflection and the curvature at ``x`` on the same span are
+    (Euler-Bernoulli, e.g. Roark's Formulas for Stress and Strain, 7th ed., table 8.1 case 1e;
+    Gere and Goodno, Mechanics of Materials, app. G table G-2 case 5)::
+
+        w(x)   = b x (L^2 - b^2 - x^2) / (6 EI L),   w''(x) = -b x / (EI L)          x <= a
+        w(x)   = a (L - x) (L^2 - a^2 - (L - x)^2) / (6 EI L),
+        w''(x) = -a (L - x) / (EI L)                                                 x >= a
+
+    and zero when sensor and load are on different spans (the spans are independent).
+    ``w'' = M / EI`` with the sagging moment ``M`` positive (``w`` upward).
+
+    Attributes
+    ----------
+    span_start_m, span_length_m : ndarray, shape (n_spans,)
+        Where each span starts and its length [m].
+    flexural_rigidity_Nm2 : float
+        ``EI`` [N m^2].
+    """
+
+    span_start_m: np.ndarray
+    span_length_m: np.ndarray
+    flexural_rigidity_Nm2: float
+
+    def lines(self, sensors_m: np.ndarray, quantity: str) -> ModeShapes:
+        """The influence lines of ``quantity`` (``"displacement"`` [m/N] or ``"curvature"``
+        [1/(N m^2)]) at the points ``sensors_m`` [m], as shapes of the load position whose
+        columns are the sensors."""
+        return _SimplySupportedLines(self, np.asarray(sensors_m, dtype=float), quantity)
+
+    def scaled(self, stiffness_factor: float) -> SimplySupportedInfluence:
+        """The lines of the spans with ``EI`` multiplied by ``stiffness_factor``."""
+        return dataclasses.replace(
+            self, flexural_rigidity_Nm2=self.flexural_rigidity_Nm2 * stiffness_factor
+        )
+
+
+@dataclass(frozen=True)
+class _SimplySupportedLines:
+    """Influence lines of :class:`SimplySupportedInfluence` at fixed sensor points."""
+
+    spans: SimplySupportedInfluence
+    sensors_m: np.ndarray
+    quantity: str
+
+    def __post_init__(self) -> None:
+        if self.quantity not in ("displacement", "curvature"):
+            raise ValueError(f"quantity = {self.quantity!r}: use 'displacement' or 'curvature'")
+
+    @property
+    def n_modes(self) -> int:
+        return int(self.sensors_m.size)
+
+    def evaluate(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Influence values at load positions ``s`` (len(s), n_sensors); slopes not given
+        (zeros)."""
+        sp = self.spans
+        s = np.asarray(s, dtype=float)
+        starts, lengths = sp.span_start_m, sp.span_length_m
+        # span of each sensor (the first that holds it) and of each load
+        j = np.argmax(
+            (self.sensors_m[:, None] >= starts - 1e-12)
+            & (self.sensors_m[:, None] <= starts + lengths + 1e-12),
+            axis=1,
+        )
+        length = lengths[j]
+        x = self.sensors_m - starts[j]  # (ns,)
+        a = s[:, None] - starts[j]  # (nl, ns)
+        on = (a >= 0.0) & (a <= length)
+        b = length - a
+        left = x <= a  # sensor left of the load
+        ei = sp.flexural_rigidity_Nm2
+        if self.quantity == "curvature":
+            g = np.where(left, -b * x, -a * (length - x)) / (ei * length)
+        else:
+            xr = length - x
+            g = np.where(
+                left,
+                b * x * (length**2 - b**2 - x**2),
+                a * xr * (length**2 - a**2 - xr**2),
+            ) / (6.0 * ei * length)
+        g = g * on
+        return g, np.zeros_like(g)
+
 
 @dataclass(frozen=True)
 class ModalModel:
@@ -192,6 +329,19 @@ class ModalModel:
         Total length of the bridge [m] (contacts beyond it are on rigid ground).
     source : str
         Where the model comes from.
+    flexural_rigidity_Nm2 : float or None
+        Vertical bending stiffness ``EI`` [N m^2] where the model knows it (the sensor moment
+        ``M = EI w''``), else ``None``.
+    static_influence : object or None
+        Static influence lines of the deck (an object with ``lines(sensors_m, quantity)`` and
+        ``scaled(stiffness_factor)``, e.g. :class:`SimplySupportedInfluence`): what the static
+        correction (mode-acceleration method) needs; ``None`` if the model has none.
+    strain_fibres_m : dict[str, float]
+        Output request: strain fibre height ``z`` [m] above the neutral axis (negative below)
+        per sensor name; the bridge systems log strain (and moment) there.
+    static_correction : bool
+        Output request: sensor displacements, curvatures, strains and moments with the static
+        correction (:mod:`vbi.systems.bridge_sensors`).
     """
 
     frequencies_hz: np.ndarray
@@ -204,6 +354,10 @@ class ModalModel:
     source: str = ""
     lateral: ModeShapes | None = None
     torsion: ModeShapes | None = None
+    flexural_rigidity_Nm2: float | None = None
+    static_influence: object | None = None
+    strain_fibres_m: dict[str, float] = field(default_factory=dict)
+    static_correction: bool = False
 
     @property
     def n_modes(self) -> int:
@@ -244,7 +398,8 @@ class ModalModel:
         With ``K -> f_k K`` and ``M -> f_m M`` the mode shapes are unchanged, the modal masses
         become ``f_m m_n`` and the circular frequencies ``sqrt(f_k / f_m) omega_n`` (the
         generalized eigenproblem ``K phi = omega^2 M phi``); modal damping ratios are kept.
-        The static response to a load scales by ``1 / f_k``.
+        The static response to a load scales by ``1 / f_k`` (the static influence lines and
+        ``EI`` follow).
 
         Parameters
         ----------
@@ -261,16 +416,52 @@ class ModalModel:
                 raise ValueError(f"{key} = {f!r} is out of range: allowed > 0")
         if stiffness_factor == 1.0 and mass_factor == 1.0:
             return self
+        ei, influence = self.flexural_rigidity_Nm2, self.static_influence
         return dataclasses.replace(
             self,
             frequencies_hz=self.frequencies_hz * np.sqrt(stiffness_factor / mass_factor),
             modal_masses_kg=self.modal_masses_kg * mass_factor,
+            flexural_rigidity_Nm2=None if ei is None else ei * stiffness_factor,
+            static_influence=None if influence is None else influence.scaled(stiffness_factor),
             source=f"{self.source} (stiffness x {stiffness_factor:g}, mass x {mass_factor:g})",
         )
 
     def with_sensors(self, sensors_m: dict[str, float]) -> ModalModel:
         """The same model with extra (or replaced) named sensor points."""
         return dataclasses.replace(self, sensors_m={**self.sensors_m, **sensors_m})
+
+    def with_strain_output(
+        self, fibres_m: dict[str, float], *, static_correction: bool = False
+    ) -> ModalModel:
+        """The same model asking the bridge systems for strain at the fibres ``fibres_m``
+        (sensor name -> ``z`` [m] above the neutral axis) and, optionally, the static
+        correction of the sensor outputs.
+
+        Raises
+        ------
+        ValueError
+            A fibre on a name not in :attr:`sensors_m`, strain asked of shapes without
+            curvatures, or the static correction of a model without influence lines.
+        """
+        unknown = sorted(set(fibres_m) - set(self.sensors_m))
+        if unknown:
+            raise ValueError(
+                f"strain fibre on {unknown[0]!r}, which is not a sensor of the bridge "
+                f"(sensors: {', '.join(self.sensors_m) or 'none'})"
+            )
+        if fibres_m and not has_curvature(self.vertical):
+            raise ValueError(
+                f"strain output needs curvatures of the mode shapes; this model's "
+                f"{type(self.vertical).__name__} gives none ({self.source})"
+            )
+        if static_correction and self.static_influence is None:
+            raise ValueError(
+                f"the static correction needs static influence lines; this model has none "
+                f"({self.source})"
+            )
+        return dataclasses.replace(
+            self, strain_fibres_m=dict(fibres_m), static_correction=bool(static_correction)
+        )
 
 
 def _truncate_shapes(shapes: ModeShapes, n: int) -> ModeShapes:
@@ -279,8 +470,9 @@ def _truncate_shapes(shapes: ModeShapes, n: int) -> ModeShapes:
             shapes.span_start_m[:n], shapes.span_length_m[:n], shapes.wavenumber_per_m[:n]
         )
     if isinstance(shapes, TabulatedModeShapes):
+        curv = None if shapes.curvatures is None else shapes.curvatures[:, :n]
         return TabulatedModeShapes(
-            shapes.s_m, shapes.values[:, :n], shapes.slopes[:, :n], shapes.taper_m
+            shapes.s_m, shapes.values[:, :n], shapes.slopes[:, :n], shapes.taper_m, curv
         )
     raise TypeError(f"cannot truncate mode shapes of type {type(shapes).__name__}")
 
@@ -343,7 +535,8 @@ def simply_supported_beam(
     Returns
     -------
     ModalModel
-        Sensors ``span{k}_midspan`` at the middle of every span.
+        Sensors ``span{k}_midspan`` at the middle of every span; curvatures ``-k^2 sin``,
+        ``EI`` and the closed-form static influence lines (:class:`SimplySupportedInfluence`).
     """
     spans = np.asarray(spans_m, dtype=float)
     ei, m = youngs_modulus_Pa * second_moment_m4, mass_per_length_kg_per_m
@@ -366,6 +559,8 @@ def simply_supported_beam(
         },
         descriptions=descriptions,
         length_m=float(spans.sum()),
+        flexural_rigidity_Nm2=float(ei),
+        static_influence=SimplySupportedInfluence(starts, spans, float(ei)),
         source=(
             f"analytic simply supported Euler-Bernoulli spans {spans.tolist()} m, "
             f"EI = {ei:.6g} N m^2, m = {m:.6g} kg/m"
@@ -374,11 +569,20 @@ def simply_supported_beam(
 
 
 def save_modal_table(model: ModalModel, path: str | Path, *, s_grid_m: np.ndarray) -> Path:
-    """Write a modal model to ``.npz``, sampling its vertical shapes on ``s_grid_m`` [m]."""
-    phi, dphi = model.vertical.evaluate(np.asarray(s_grid_m, dtype=float))
+    """Write a modal model to ``.npz``, sampling its vertical shapes on ``s_grid_m`` [m]
+    (their curvatures too, as ``vertical_curvature``, when the shapes give them; ``EI`` as
+    ``flexural_rigidity_Nm2`` when known)."""
+    grid = np.asarray(s_grid_m, dtype=float)
+    phi, dphi = model.vertical.evaluate(grid)
+    extra = {}
+    if has_curvature(model.vertical):
+        extra["vertical_curvature"] = model.vertical.curvature(grid)
+    if model.flexural_rigidity_Nm2 is not None:
+        extra["flexural_rigidity_Nm2"] = model.flexural_rigidity_Nm2
     path = Path(path)
     np.savez(
         path,
+        **extra,
         frequencies_hz=model.frequencies_hz,
         modal_masses_kg=model.modal_masses_kg,
         damping_ratios=model.damping_ratios,
@@ -398,7 +602,9 @@ def load_modal_table(path: str | Path) -> ModalModel:
     """Read a modal model written by :func:`save_modal_table` (keys documented there).
 
     Required arrays: ``frequencies_hz``, ``modal_masses_kg``, ``s_m``, ``vertical``
-    (n_grid x n_modes); optional: ``damping_ratios``, ``vertical_slope``, ``sensor_names``,
+    (n_grid x n_modes); optional: ``damping_ratios``, ``vertical_slope``,
+    ``vertical_curvature`` (n_grid x n_modes, [1/m^2]: needed for strain output),
+    ``flexural_rigidity_Nm2`` (a scalar EI [N m^2]: needed for the moment), ``sensor_names``,
     ``sensor_s_m``, ``descriptions``, ``length_m``, ``source``.
     """
     path = Path(path)
@@ -414,6 +620,10 @@ def load_modal_table(path: str | Path) -> ModalModel:
             shapes = TabulatedModeShapes(s, values, np.asarray(data["vertical_slope"], float))
         else:
             shapes = TabulatedModeShapes.from_values(s, values)
+        if "vertical_curvature" in data.files:
+            curv = np.asarray(data["vertical_curvature"], dtype=float)
+            shapes = dataclasses.replace(shapes, curvatures=curv)
+        ei = float(data["flexural_rigidity_Nm2"]) if "flexural_rigidity_Nm2" in data.files else None
         zeta = data["damping_ratios"] if "damping_ratios" in data.files else np.zeros_like(f)
         names = data["sensor_names"].tolist() if "sensor_names" in data.files else []
         s_sens = data["sensor_s_m"].tolist() if "sensor_s_m" in data.files else []
@@ -429,4 +639,5 @@ def load_modal_table(path: str | Path) -> ModalModel:
         descriptions=desc,
         length_m=length,
         source=source,
+        flexural_rigidity_Nm2=ei,
     )

@@ -296,6 +296,17 @@ def _bridge_logged(bridge: ModalBridge) -> dict[str, LoggedPort]:
             bridge.sensor_accelerations_port, [f"bridge_{k}_acceleration_mps2" for k in sensors]
         ),
     }
+    strain_names = getattr(bridge, "strain_names", [])
+    if strain_names:
+        # w'' from the modes (or with the static correction): -z w'' and, where EI is known,
+        # the sagging moment EI w'' (vbi.systems.bridge_sensors)
+        logged["bridge_strain"] = LoggedPort(
+            bridge.sensor_strains_port, [f"bridge_{k}_strain" for k in strain_names]
+        )
+        if hasattr(bridge, "sensor_moments_port"):
+            logged["bridge_moment"] = LoggedPort(
+                bridge.sensor_moments_port, [f"bridge_{k}_moment_Nm" for k in strain_names]
+            )
     if "lateral" in bridge.directions:
         logged["bridge_lateral"] = LoggedPort(
             bridge.sensor_lateral_displacements_port,

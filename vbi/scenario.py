@@ -57,7 +57,11 @@ class BridgeConfig:
     """The bridge as a modal model."""
 
     kind: str = choice(
-        "bridge model", ("simply_supported", "modal_table", "library"), "simply_supported"
+        "bridge model: independent simply supported spans (analytic), a line of spans on "
+        "elastic supports (span_line: beam elements reduced to modes), a modal table, a "
+        "library bridge",
+        ("simply_supported", "span_line", "modal_table", "library"),
+        "simply_supported",
     )
     spans_m: tuple[float, ...] = value("span lengths [m]", (25.0,), gt=0.0, nonempty=True)
     youngs_modulus_Pa: float = positive("Young's modulus E [Pa]", 3.5e10)
@@ -92,6 +96,60 @@ class BridgeConfig:
         "factor on the bridge stiffness: frequencies x sqrt(stiffness_factor / mass_factor)", 1.0
     )
     mass_factor: float = positive("factor on the bridge mass: modal masses x mass_factor", 1.0)
+    strain_fibre_m: dict[str, float] = value(
+        "strain output {sensor = z [m]}: height of the gauge's fibre above the neutral axis "
+        "(negative below) for sensors of bridge.sensors_m; logs bridge_<sensor>_strain = "
+        "-z w'' (tension positive; w upward) and, where EI is known (simply_supported, "
+        "span_line), bridge_<sensor>_moment_Nm = EI w'' (sagging positive); |z| at most a "
+        "quarter of the shortest span (a deeper member is no Euler-Bernoulli beam)",
+        {},
+    )
+    static_correction: bool = value(
+        "static correction of the bridge sensor outputs (mode-acceleration method: the exact "
+        "quasi-static response to the contact forces plus the retained modes' dynamic part; "
+        "simply_supported and span_line bridges, moving_force and linear vehicles)",
+        False,
+    )
+    support_vertical_stiffness_N_per_m: tuple[float, ...] = value(
+        "span_line: vertical spring of each support, in order (one value: all); default rigid",
+        (),
+        gt=0.0,
+    )
+    support_rotational_stiffness_Nm_per_rad: tuple[float, ...] = value(
+        "span_line: rotational spring to ground at each support, on each span end there "
+        "(one value: all); default 0 (pinned)",
+        (),
+        ge=0.0,
+    )
+    support_fixity: tuple[float, ...] = value(
+        "span_line: the rotational springs to ground as fixity factors f in [0, 1] (0 pinned, "
+        "1 clamped), k = 3 EI f / (L (1 - f)) with L the span at an end support, the mean of "
+        "the two spans at an interior one (Monforton and Wu 1963); instead of "
+        "support_rotational_stiffness_Nm_per_rad",
+        (),
+        ge=0.0,
+        le=1.0,
+    )
+    continuity_stiffness_Nm_per_rad: tuple[float, ...] = value(
+        "span_line: rotational spring joining the two spans across each interior support "
+        "(one value: all); default 0 (a hinge: simply supported spans)",
+        (),
+        ge=0.0,
+    )
+    continuity_fixity: tuple[float, ...] = value(
+        "span_line: the continuity springs as fixity factors f in [0, 1] (0 hinge, 1 "
+        "continuous), k = 3 EI f / (L (1 - f)) with L the mean of the two spans; instead of "
+        "continuity_stiffness_Nm_per_rad",
+        (),
+        ge=0.0,
+        le=1.0,
+    )
+    elements_per_span: int | None = value(
+        "span_line: Euler-Bernoulli beam elements per span; default max(40, 8 (n_modes / "
+        "spans + 2)): 8 or more elements per half wave of the highest mode",
+        None,
+        gt=0,
+    )
 
 
 @dataclass(frozen=True)
@@ -366,6 +424,7 @@ def validate(scenario: Scenario) -> None:
             f"{list(b.rayleigh_damping_ratios)}"
         )
     kind = kinds.get_kind(v.kind)
+    _check_strain_keys(scenario, kind)
     if v.parameters and not dataclasses.fields(kind.parameters):
         raise ScenarioError(f"vehicle.parameters do not apply to vehicle.kind = {v.kind!r}")
     params = from_table(kind.parameters, v.parameters, "vehicle.parameters")
@@ -449,6 +508,94 @@ def validate(scenario: Scenario) -> None:
         parse_wheel_defects(
             c.wheel_out_of_round, c.wheel_flats, prepared.contact_names, prepared.wheel_radius_m
         )
+
+
+#: the span_line keys (bridges.span_line), each a list over supports or interior supports
+SPAN_LINE_KEYS = (
+    ("support_vertical_stiffness_N_per_m", 0),
+    ("support_rotational_stiffness_Nm_per_rad", 0),
+    ("support_fixity", 0),
+    ("continuity_stiffness_Nm_per_rad", 1),
+    ("continuity_fixity", 1),
+)
+
+
+def _check_strain_keys(scenario: Scenario, kind) -> None:
+    """bridge.strain_fibre_m, bridge.static_correction and the span_line keys: names,
+    bounds, list lengths and the routes that give curvatures and influence lines."""
+    b = scenario.bridge
+    n_spans = len(b.spans_m)
+    for key, inner in SPAN_LINE_KEYS + (("elements_per_span", None),):
+        given = getattr(b, key)
+        if b.kind != "span_line":
+            if given not in ((), None):
+                raise ScenarioError(
+                    f"bridge.{key} = {given!r} applies to bridge.kind = 'span_line' only "
+                    f"(got bridge.kind = {b.kind!r})"
+                )
+            continue
+        if inner is None:
+            continue
+        n = n_spans + 1 if inner == 0 else n_spans - 1
+        if len(given) not in (0, 1, n):
+            where = "support" if inner == 0 else "interior support"
+            raise ScenarioError(
+                f"bridge.{key} has {len(given)} entries: give one per {where} ({n} for "
+                f"{n_spans} spans) or one for all"
+            )
+    if b.kind == "span_line":
+        for a, c in (
+            ("support_rotational_stiffness_Nm_per_rad", "support_fixity"),
+            ("continuity_stiffness_Nm_per_rad", "continuity_fixity"),
+        ):
+            if getattr(b, a) and getattr(b, c):
+                raise ScenarioError(f"bridge.{a} and bridge.{c} are alternatives: give one")
+    unknown = sorted(set(b.strain_fibre_m) - set(b.sensors_m))
+    if unknown:
+        raise ScenarioError(
+            f"bridge.strain_fibre_m.{unknown[0]}: no sensor of that name in bridge.sensors_m "
+            f"(defined: {', '.join(b.sensors_m) or 'none'}); add it there with its station"
+        )
+    if b.strain_fibre_m and b.kind in ("simply_supported", "span_line"):
+        bound = min(b.spans_m) / 4.0
+        for name, z in b.strain_fibre_m.items():
+            if abs(z) > bound:
+                raise ScenarioError(
+                    f"bridge.strain_fibre_m.{name} = {z!r} is out of range: |z| must be at most "
+                    f"a quarter of the shortest span, {bound:g} m (a member deeper than that "
+                    "is no Euler-Bernoulli beam)"
+                )
+    if b.strain_fibre_m and b.kind == "library":
+        raise ScenarioError(
+            f"bridge.strain_fibre_m = {b.strain_fibre_m!r}: bridge.kind = 'library' gives no "
+            "curvatures (strain output: simply_supported, span_line, or a modal table with "
+            "the array 'vertical_curvature')"
+        )
+    if b.strain_fibre_m and b.kind == "modal_table" and b.table:
+        path = scenario.base_dir / b.table
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                has = "vertical_curvature" in data.files
+        except (OSError, ValueError):
+            has = True  # the table's own check reports the file
+        if not has:
+            raise ScenarioError(
+                f"bridge.strain_fibre_m = {b.strain_fibre_m!r}: the modal table {b.table!r} "
+                "has no array 'vertical_curvature' (n_grid x n_modes, [1/m^2]) to give strain "
+                "from (bridges.modal_model.save_modal_table writes it)"
+            )
+    if b.static_correction:
+        if b.kind not in ("simply_supported", "span_line"):
+            raise ScenarioError(
+                f"bridge.static_correction = true needs static influence lines: bridge.kind "
+                f"'simply_supported' or 'span_line' (got {b.kind!r})"
+            )
+        if kind.multibody:
+            raise ScenarioError(
+                f"bridge.static_correction = true applies to moving_force and the linear "
+                f"vehicle kinds (vertical contacts); vehicle.kind = {scenario.vehicle.kind!r} "
+                "is a multibody vehicle"
+            )
 
 
 def _check_kind_keys(scenario: Scenario, kind) -> None:

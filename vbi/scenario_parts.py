@@ -18,7 +18,14 @@ from bridges.modal_model import (
     simply_supported_beam,
 )
 from bridges.reduction import reduce_line
+from bridges.span_line import (
+    SpanLine,
+    default_elements_per_span,
+    fixity_stiffness,
+    span_line_modal_model,
+)
 from bridges.straddle_beam import straddle_modal_model
+from vbi.config import ScenarioError
 from vbi.scenario import BridgeConfig, IrregularityConfig, Scenario
 from vbi.track import irregularity as irr
 from vbi.track.geometry import Alignment, Straight
@@ -36,6 +43,10 @@ def build_modal_model(cfg: BridgeConfig, base_dir: str | Path = ".") -> ModalMod
             mass_per_length_kg_per_m=cfg.mass_per_length_kg_per_m,
             n_modes=cfg.n_modes,
             damping_ratio=cfg.damping_ratio,
+        )
+    elif cfg.kind == "span_line":
+        model = span_line_modal_model(
+            build_span_line(cfg), n_modes=cfg.n_modes, damping_ratio=cfg.damping_ratio
         )
     elif cfg.kind == "library" and is_straddle(cfg.name):
         # straddle track beam: analytic modes of its simply supported concrete spans
@@ -65,7 +76,49 @@ def build_modal_model(cfg: BridgeConfig, base_dir: str | Path = ".") -> ModalMod
         model = model.with_damping(rayleigh_damping_ratios(model.omegas, alpha, beta))
     if cfg.sensors_m:
         model = model.with_sensors(cfg.sensors_m)
+    if cfg.strain_fibre_m or cfg.static_correction:
+        try:
+            model = model.with_strain_output(
+                cfg.strain_fibre_m, static_correction=cfg.static_correction
+            )
+        except ValueError as exc:
+            key = "bridge.strain_fibre_m" if cfg.strain_fibre_m else "bridge.static_correction"
+            raise ScenarioError(f"{key}: {exc}") from None
     return model
+
+
+def build_span_line(cfg: BridgeConfig) -> SpanLine:
+    """The :class:`~bridges.span_line.SpanLine` of a ``bridge.kind = 'span_line'`` table:
+    fixity factors turned into stiffnesses (:func:`~bridges.span_line.fixity_stiffness`)."""
+    spans, ei = list(cfg.spans_m), cfg.youngs_modulus_Pa * cfg.second_moment_m4
+    n = len(spans)
+
+    def each(values: tuple[float, ...], count: int) -> list[float]:
+        return list(values) * count if len(values) == 1 else list(values)
+
+    rotational = each(cfg.support_rotational_stiffness_Nm_per_rad, n + 1) or None
+    if cfg.support_fixity:
+        # the span at an end support, the mean of the two at an interior one
+        at = [spans[0]] + [0.5 * (spans[k] + spans[k + 1]) for k in range(n - 1)] + [spans[-1]]
+        rotational = [
+            fixity_stiffness(f, ei, length)
+            for f, length in zip(each(cfg.support_fixity, n + 1), at, strict=True)
+        ]
+    continuity = each(cfg.continuity_stiffness_Nm_per_rad, n - 1) or None
+    if cfg.continuity_fixity:
+        continuity = [
+            fixity_stiffness(f, ei, 0.5 * (spans[k] + spans[k + 1]))
+            for k, f in enumerate(each(cfg.continuity_fixity, n - 1))
+        ]
+    return SpanLine.build(
+        spans_m=spans,
+        flexural_rigidity_Nm2=ei,
+        mass_per_length_kg_per_m=cfg.mass_per_length_kg_per_m,
+        elements_per_span=cfg.elements_per_span or default_elements_per_span(cfg.n_modes, n),
+        support_vertical_N_per_m=cfg.support_vertical_stiffness_N_per_m or None,
+        support_rotational_Nm_per_rad=rotational,
+        continuity_Nm_per_rad=continuity,
+    )
 
 
 def build_irregularity(

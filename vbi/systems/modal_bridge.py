@@ -22,6 +22,12 @@ outputs
     ``modal_coordinates`` (N): ``q``.
     ``sensor_displacements``, ``sensor_velocities`` (n_sensors): deck at the named sensor points
     [m, m/s] (state only). ``sensor_accelerations`` (n_sensors) [m/s^2] (depends on the forces).
+    ``sensor_curvatures`` [1/m], ``sensor_strains`` [-] and, where ``EI`` is known,
+    ``sensor_moments`` [N m] (n_fibres) at the sensors with a strain fibre (``fibres_m``):
+    ``w''``, ``-z w''`` and ``EI w''`` (:mod:`vbi.systems.bridge_sensors`; ``w`` upward, so
+    tension below the neutral axis under a sagging moment). With ``static_correction`` these
+    and ``sensor_displacements`` add the mode-acceleration static correction, and then depend
+    on the contact points and forces too.
 
 Lateral and torsional motion (``directions`` with ``"lateral"`` and/or ``"torsion"``): the
 modal model's lateral shapes (horizontal, to the left) and torsional shapes (rotation about the
@@ -48,6 +54,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from bridges.modal_model import ModalModel, SineModeShapes, TabulatedModeShapes
+from vbi.systems.bridge_sensors import BridgeSensors
 from vbi.systems.modal_kernels import stacked_shapes
 
 
@@ -63,10 +70,22 @@ class ModalBridge(LeafSystem):
     directions : tuple of str
         Deck motions coupled to the contacts: ``"vertical"`` (always) and optionally
         ``"lateral"`` and ``"torsion"`` (the model must have those shapes).
+    fibres_m : mapping of str to float, optional
+        Strain fibre height ``z`` [m] above the neutral axis per sensor name (strain output);
+        default the model's ``strain_fibres_m``.
+    static_correction : bool, optional
+        Static correction of the sensor displacements, curvatures, strains and moments;
+        default the model's ``static_correction``.
     """
 
     def __init__(
-        self, model: ModalModel, n_contacts: int, *, directions: tuple[str, ...] = ("vertical",)
+        self,
+        model: ModalModel,
+        n_contacts: int,
+        *,
+        directions: tuple[str, ...] = ("vertical",),
+        fibres_m: dict[str, float] | None = None,
+        static_correction: bool | None = None,
     ) -> None:
         LeafSystem.__init__(self)
         if n_contacts < 1:
@@ -118,9 +137,30 @@ class ModalBridge(LeafSystem):
             "modal_coordinates", n, self._calc_modal_coordinates, state_only
         )
         ns = len(self.sensor_names)
+        self.sensors = BridgeSensors(model, fibres_m=fibres_m, static_correction=static_correction)
+        self.strain_names = self.sensors.strain_names
+        # with the static correction the sensors depend on the contact points and forces
+        corrected = None if self.sensors.static_correction else state_only
         self.sensor_displacements_port = self.DeclareVectorOutputPort(
-            "sensor_displacements", BasicVector(ns), self._calc_sensor_displacements, state_only
+            "sensor_displacements",
+            BasicVector(ns),
+            self._calc_sensor_displacements,
+            *([corrected] if corrected else []),
         )
+        nf = len(self.strain_names)
+        if nf:
+            for name, fn in (
+                ("sensor_curvatures", lambda k: k),
+                ("sensor_strains", self.sensors.strains),
+                *([("sensor_moments", self.sensors.moments)] if self.sensors.has_moments else []),
+            ):
+                port = self.DeclareVectorOutputPort(
+                    name,
+                    BasicVector(nf),
+                    lambda c, o, fn=fn: o.SetFromVector(fn(self._sensor_curvatures(c))),
+                    *([corrected] if corrected else []),
+                )
+                setattr(self, f"{name}_port", port)
         self.sensor_velocities_port = self.DeclareVectorOutputPort(
             "sensor_velocities", BasicVector(ns), self._calc_sensor_velocities, state_only
         )
@@ -240,7 +280,27 @@ class ModalBridge(LeafSystem):
         output.SetFromVector(self._state(context)[0])
 
     def _calc_sensor_displacements(self, context, output) -> None:
-        output.SetFromVector(self._phi_sensor @ self._state(context)[0])
+        if not self.sensors.static_correction:
+            output.SetFromVector(self._phi_sensor @ self._state(context)[0])
+            return
+        output.SetFromVector(self.sensors.displacements(*self._sensor_inputs(context)))
+
+    def _sensor_curvatures(self, context) -> np.ndarray:
+        if not self.sensors.static_correction:
+            return self.sensors.curvatures(self._state(context)[0])
+        return self.sensors.curvatures(*self._sensor_inputs(context))
+
+    def _sensor_inputs(self, context) -> tuple[np.ndarray, ...]:
+        """``q``, contact positions, upward vertical deck forces and vertical shapes at the
+        contacts (what the static correction reads)."""
+        nc = self.n_contacts
+        force = np.zeros(nc)
+        if not self._three_d or self.deck_forces_port.HasValue(context):
+            force = force + self.deck_forces_port.Eval(context)
+        if self._three_d and self.deck_loads_3d_port.HasValue(context):
+            force = force + self.deck_loads_3d_port.Eval(context)[:nc]
+        s = self.contact_points_port.Eval(context)[:nc]
+        return self._state(context)[0], s, force, self._shapes_cache.Eval(context)[0]
 
     def _calc_sensor_velocities(self, context, output) -> None:
         output.SetFromVector(self._phi_sensor @ self._state(context)[1])

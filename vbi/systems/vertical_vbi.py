@@ -42,6 +42,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem, NumericParameterI
 
 from bridges.modal_model import ModalModel
 from vbi.contact.radial import RadialLaw, force_function
+from vbi.systems.bridge_sensors import BridgeSensors
 from vbi.systems.linear_vehicle import LinearVehicleModel
 from vbi.systems.modal_bridge import VerticalShapes
 from vbi.systems.wheel_track import VerticalProfile
@@ -60,6 +61,7 @@ class VbiQuantities(NamedTuple):
     irregularity: np.ndarray  #: ``r(s)`` [m] (nc)
     vehicle_acc: np.ndarray  #: ``u''`` (n)
     modal_acc: np.ndarray  #: ``q''`` (N)
+    modal: np.ndarray | None = None  #: ``q`` (N)
 
 
 class VerticalVbi(LeafSystem):
@@ -83,6 +85,11 @@ class VerticalVbi(LeafSystem):
         Track irregularity; ``None`` for a smooth track.
     sides : array_like of int, optional
         Side (0 left, 1 right) of each contact for the irregularity lookup; default left.
+    fibres_m : mapping of str to float, optional
+        Strain fibre height ``z`` [m] above the neutral axis per bridge sensor (strain output);
+        default the model's ``strain_fibres_m``.
+    static_correction : bool, optional
+        Static correction of the bridge sensor outputs; default the model's.
     """
 
     def __init__(
@@ -96,6 +103,8 @@ class VerticalVbi(LeafSystem):
         gravity_mps2: float = 9.81,
         profile: VerticalProfile | None = None,
         sides: np.ndarray | None = None,
+        fibres_m: dict[str, float] | None = None,
+        static_correction: bool | None = None,
     ) -> None:
         LeafSystem.__init__(self)
         self.model, self.modal_model, self.law, self.profile = model, modal, law, profile
@@ -182,9 +191,46 @@ class VerticalVbi(LeafSystem):
         )
         phi_s = self._phi_sensor
         ns_b = phi_s.shape[0]
-        self.sensor_displacements_port = out(
-            "sensor_displacements", ns_b, lambda x: _rows(phi_s, x[..., n : n + nm]), state_only
+        sensors = self.sensors = BridgeSensors(
+            modal, fibres_m=fibres_m, static_correction=static_correction
         )
+        self.strain_names = sensors.strain_names
+        if sensors.static_correction:
+            self.sensor_displacements_port = out(
+                "sensor_displacements",
+                ns_b,
+                lambda q: sensors.displacements(*self._sensor_inputs(q)),
+                every,
+            )
+        else:
+            self.sensor_displacements_port = out(
+                "sensor_displacements",
+                ns_b,
+                lambda x: _rows(phi_s, x[..., n : n + nm]),
+                state_only,
+            )
+        nf = len(self.strain_names)
+        if nf:
+            for name, fn in (
+                ("sensor_curvatures", lambda k: k),
+                ("sensor_strains", sensors.strains),
+                *([("sensor_moments", sensors.moments)] if sensors.has_moments else []),
+            ):
+                if sensors.static_correction:
+                    port = out(
+                        name,
+                        nf,
+                        lambda q, fn=fn: fn(sensors.curvatures(*self._sensor_inputs(q))),
+                        every,
+                    )
+                else:
+                    port = out(
+                        name,
+                        nf,
+                        lambda x, fn=fn: fn(sensors.curvatures(x[..., n : n + nm])),
+                        state_only,
+                    )
+                setattr(self, f"{name}_port", port)
         self.sensor_velocities_port = out(
             "sensor_velocities", ns_b, lambda x: _rows(phi_s, x[..., 2 * n + nm :]), state_only
         )
@@ -278,7 +324,15 @@ class VerticalVbi(LeafSystem):
         )
         return tu, tud, w, wd, r, force, d, d_dot, vehicle_acc, modal_acc
 
-    def _pack(self, t, v: float, core: tuple) -> VbiQuantities:
+    def _sensor_inputs(self, quantities: VbiQuantities) -> tuple[np.ndarray, ...]:
+        """``q``, contact positions, upward deck forces ``-F`` and the vertical shapes at the
+        contacts, from the cached quantities of one time or many (leading axis)."""
+        nc = self.n_contacts
+        s = quantities.points[..., :nc]
+        phi = self.shapes(np.reshape(s, -1), 0.0)[0].reshape(*s.shape, self.n_modes)
+        return quantities.modal, s, -1.0 * quantities.force, phi
+
+    def _pack(self, t, v: float, core: tuple, q: np.ndarray | None = None) -> VbiQuantities:
         tu, tud, w, wd, r, force, d, d_dot, vehicle_acc, modal_acc = core
         in_contact = self.law.force(d, d_dot)[1]
         s = self._s0 + v * np.asarray(t)[..., None] if np.ndim(t) else self._s0 + v * t
@@ -292,18 +346,22 @@ class VerticalVbi(LeafSystem):
             np.broadcast_to(r, force.shape).astype(float),
             vehicle_acc,
             modal_acc,
+            q,
         )
 
     def _evaluate(self, t: float, x: np.ndarray, v: float) -> VbiQuantities:
         """All quantities at time ``t`` [s], state ``x = [u, q, u', q']`` and speed ``v``."""
-        return self._pack(t, v, self._core(t, x, v))
+        q = x[..., self.n_dofs : self.n_dofs + self.n_modes]
+        return self._pack(t, v, self._core(t, x, v), q)
 
     def evaluate_many(self, times: np.ndarray, xs: np.ndarray, v: float) -> VbiQuantities:
         """All quantities at many ``times`` (m,) and states ``xs`` (m, 2 (n + N)) at once,
         each field with a leading axis of length m (the same equations as the ports, the
         products summed in another order: equal to rounding)."""
         times = np.asarray(times, dtype=float)
-        return self._pack(times, v, self._core_many(times, np.asarray(xs, dtype=float), v))
+        xs = np.asarray(xs, dtype=float)
+        q = xs[:, self.n_dofs : self.n_dofs + self.n_modes]
+        return self._pack(times, v, self._core_many(times, xs, v), q)
 
     def output_values(self, times: np.ndarray, xs: np.ndarray, v: float) -> dict[str, np.ndarray]:
         """Every output port's value at many times: port name -> array (m, port size)."""

@@ -60,6 +60,7 @@ import scipy.linalg
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from bridges.cache import cached
 from bridges.fe.beam3d import beam3d_local_matrices
 from bridges.modal_model import ModalModel, TabulatedModeShapes
 
@@ -452,15 +453,28 @@ class SpanLineInfluence:
         return SpanLineInfluence(self.line, self.stiffness_factor * stiffness_factor)
 
 
+def _line_modes(*, line: SpanLine, n_modes: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:meth:`SpanLine.modes` as a pure function of its inputs (for the disk cache)."""
+    return line.modes(n_modes)
+
+
 def span_line_modal_model(
-    line: SpanLine, *, n_modes: int, damping_ratio: float = 0.0
+    line: SpanLine, *, n_modes: int, damping_ratio: float = 0.0, cache: bool = True
 ) -> ModalModel:
     """The lowest ``n_modes`` modes of ``line`` as a :class:`ModalModel` with curvatures,
     ``EI`` and the static influence lines (module docstring).
 
     Sensors ``span{k}_midspan`` at the middle of every span (as the other bridge kinds).
+    ``cache``: the eigen-solution is read from / written to the package's disk cache
+    (:func:`bridges.cache.cached`, keyed by the line's matrices; about 8 s for 120 modes of
+    six spans at 176 elements each on this machine, 0.1 s from the cache).
     """
-    omega, full, free = line.modes(n_modes)
+    if cache:
+        omega, full, free = cached(
+            _line_modes, key_inputs={"line": line, "n_modes": n_modes}, name="span_line_modes"
+        )
+    else:
+        omega, full, free = line.modes(n_modes)
     masses = np.einsum("im,im->m", free, line.mass @ free)
     shapes = line.tabulate(full, curvatures=True)
     starts = np.concatenate([[0.0], np.cumsum(line.spans_m)[:-1]])

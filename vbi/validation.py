@@ -188,7 +188,7 @@ class _Bridge:
 def _bridge(scenario: Scenario) -> _Bridge:
     """The bridge's extent from its table (no modal model built)."""
     b = scenario.bridge
-    if b.kind == "simply_supported":
+    if b.kind in ("simply_supported", "span_line"):
         spans = tuple(b.spans_m)
         return _Bridge(sum(spans), spans, "bridge.spans_m", len(spans), 0)
     if b.kind == "library":
@@ -465,7 +465,7 @@ def _check_accuracy(scenario: Scenario, notes: list[str]) -> bool:
 def _check_stability(scenario: Scenario, steps: int) -> None:
     """A fixed explicit step must be stable for the bridge's modes (see the module rules)."""
     sim, b = scenario.simulation, scenario.bridge
-    if b.kind not in ("simply_supported", "modal_table"):
+    if b.kind not in ("simply_supported", "span_line", "modal_table"):
         return
     model = build_modal_model(b, scenario.base_dir)
     omega, zeta = model.omegas, model.damping_ratios

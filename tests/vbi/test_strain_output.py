@@ -23,6 +23,7 @@ from bridges.modal_model import load_modal_table, save_modal_table, simply_suppo
 from bridges.span_line import SpanLine, span_line_modal_model
 from vbi.config import ScenarioError
 from vbi.scenario import scenario_from_dict
+from vbi.scenario_parts import build_modal_model
 from vbi.simulate import simulate
 from vbi.systems.bridge_sensors import BridgeSensors
 from vehicles.linear_kinds import composed_systems
@@ -255,3 +256,56 @@ def test_strain_on_a_table_without_curvatures(tmp_path: Path):
     table["bridge"]["strain_fibre_m"] = {"g": -0.3}
     with pytest.raises(ScenarioError, match="has no array 'vertical_curvature'"):
         scenario_from_dict(table, base_dir=tmp_path)
+
+
+def _span_line_bridge(**keys):
+    table = _scenario(kind="span_line", spans_m=[10.0, 10.0], n_modes=8, **keys)
+    return scenario_from_dict(table)
+
+
+def test_span_line_fixity_keys_against_closed_forms():
+    # continuity spring k_c between two equal spans, P at a in span 1: compatibility of the
+    # end rotations, theta_P - 2 X L / (3 EI) = X / k_c with theta_P = P a (L^2 - a^2) /
+    # (6 EI L), gives the support moment X = theta_P 3 EI f / (L (1 + f)) for the fixity
+    # factor f (k_c = 3 EI f / (L (1 - f))): 2 f / (1 + f) of the continuous beam's (f = 1:
+    # the three-moment equation)
+    length, a = 10.0, 5.0
+    ei = 3.5e10 * 1.3901
+    x_cont = a * (length**2 - a**2) / (4 * length**2)
+    for f in (1.0, 0.5, 0.0):
+        scenario = _span_line_bridge(continuity_fixity=[f])
+        model = build_modal_model(scenario.bridge)
+        kappa = model.static_influence.lines(np.array([length]), "curvature").evaluate([a])[0]
+        got = ei * kappa[0, 0]  # hogging moment per unit downward load (sagging per upward)
+        ref = x_cont * 2 * f / (1 + f)
+        print(f"continuity fixity {f}: support moment {got:.10f}, error {got - ref:.2e}")
+        # nodal loads on Euler-Bernoulli elements: round-off (measured 2e-12 of x_cont at most)
+        assert got == pytest.approx(ref, abs=1e-11 * x_cont)
+    # support fixity 1 at both ends of one span: the clamped beam (beta L = 4.730041)
+    table = _scenario(kind="span_line", spans_m=[10.0], n_modes=2, support_fixity=[1.0])
+    model = build_modal_model(scenario_from_dict(table).bridge)
+    ref = (4.730040744862704 / length) ** 2 * math.sqrt(ei / 18358.0) / (2 * math.pi)
+    print(f"clamped span: {model.frequencies_hz[0]} Hz against {ref} Hz")
+    assert model.frequencies_hz[0] == pytest.approx(ref, rel=5e-7)  # measured 1.35e-7
+
+
+def test_span_line_runs_with_strain_and_the_static_correction():
+    table = _scenario(
+        kind="span_line",
+        spans_m=[10.0, 10.0],
+        n_modes=8,
+        continuity_fixity=[1.0],
+        static_correction=True,
+        sensors_m={"g": 5.0},
+    )
+    table["simulation"].update(time_step_s=5e-3, output_rate_hz=20.0, duration_s=2.0)
+    res = simulate(scenario=scenario_from_dict(table)).data
+    model = build_modal_model(scenario_from_dict(table).bridge)
+    s = 2.5 * res.index.to_numpy()
+    g = model.static_influence.lines(np.array([5.0]), "curvature").evaluate(s)[0][:, 0]
+    z, force = -1.0, -1.0e5  # the fibre of _scenario, the downward load as an upward force
+    ref = -z * force * g
+    err = np.max(np.abs(res["bridge_g_strain"].to_numpy() - ref)) / np.max(np.abs(ref))
+    print(f"span line at 9 km/h: strain against the static influence line {err:.2e}")
+    # the dynamic part only (load entering at 2.5 m/s): measured 2.2e-3
+    assert err < 7e-3

@@ -24,6 +24,11 @@ Interpolation
     a matrix on the station values, so that a load on the full FE model can be made
     work-equivalent to the load the modal model sees (:meth:`RunningSurfaceSampler.load_vector`).
 
+Curvatures
+    The vertical shapes carry curvatures for strain output: the slopes differenced again
+    within each span (second-order differences of the FE station values, one-sided at the
+    girder ends), interpolated linearly between stations.
+
 Sensors
     One named sensor per span, ``span{k}_midspan`` (the name the other modal models and
     :func:`vbi.results.summarize` use), at the station of the line's mid-span
@@ -267,6 +272,10 @@ class RunningSurfaceSampler:
         if phi.shape != (self.n_dofs, f.size):
             raise ValueError(f"shapes {phi.shape} must be (n_dofs={self.n_dofs}, {f.size})")
         tabs = {k: self.tabulate(v) for k, (_, v) in self(phi).items()}
+        # vertical curvatures (strain output): the slopes' second-order differences within
+        # each span, from the station values of the FE shapes (second order in the spacing)
+        vertical = tabs["vertical"]
+        tabs["vertical"] = dataclasses.replace(vertical, curvatures=self.slopes(vertical.slopes))
         lines = {}
         for name in self.line_names:
             for comp in _LINE_COMPONENTS:

@@ -327,6 +327,12 @@ class ScaledSineShapes:
         kx = self.wavenumber_per_m * x
         return np.sin(kx) * inside, np.cos(kx) * (self.wavenumber_per_m * inside)
 
+    def curvature(self, s: np.ndarray) -> np.ndarray:
+        """``d2 phi / ds2 = -a k^2 sin(k (s - s0))`` [1/m^2] on the span, else 0."""
+        x = np.asarray(s, dtype=float)[:, None] - self.span_start_m
+        inside = ((x >= 0.0) & (x <= self.span_length_m)) * self.amplitude
+        return -(self.wavenumber_per_m**2) * np.sin(self.wavenumber_per_m * x) * inside
+
 
 def straddle_modal_model(
     line: StraddleLineSpec,
@@ -389,7 +395,7 @@ def straddle_modal_model(
         exact = ScaledSineShapes(starts[span], lengths[span], kk, np.asarray(amp, float))
         if grid is None:
             return exact
-        return TabulatedModeShapes(grid, *exact.evaluate(grid))
+        return TabulatedModeShapes(grid, *exact.evaluate(grid), curvatures=exact.curvature(grid))
 
     ones = np.ones(n_modes)
     masses = np.where(fam == "torsion", ip, m) * lengths[span] / 2.0

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from bridges.library import bridge_names
+from bridges.library import bridge_names, get_bridge
 from vbi import kinds
 from vbi.config import ScenarioError, choice, from_table, non_negative, positive, value
 from vbi.file_checks import check_modal_table
@@ -101,7 +101,10 @@ class BridgeConfig:
         "(negative below) for sensors of bridge.sensors_m; logs bridge_<sensor>_strain = "
         "-z w'' (tension positive; w upward) and, where EI is known (simply_supported, "
         "span_line), bridge_<sensor>_moment_Nm = EI w'' (sagging positive); |z| at most a "
-        "quarter of the shortest span (a deeper member is no Euler-Bernoulli beam)",
+        "quarter of the shortest span (a deeper member is no Euler-Bernoulli beam). "
+        "Curvatures: analytic (simply_supported, straddle library lines), the beam elements "
+        "(span_line), second-order differences of the FE shapes (library FE/CMS lines), or "
+        "a modal table's vertical_curvature",
         {},
     )
     static_correction: bool = value(
@@ -556,8 +559,11 @@ def _check_strain_keys(scenario: Scenario, kind) -> None:
             f"bridge.strain_fibre_m.{unknown[0]}: no sensor of that name in bridge.sensors_m "
             f"(defined: {', '.join(b.sensors_m) or 'none'}); add it there with its station"
         )
-    if b.strain_fibre_m and b.kind in ("simply_supported", "span_line"):
-        bound = min(b.spans_m) / 4.0
+    if b.strain_fibre_m and b.kind in ("simply_supported", "span_line", "library"):
+        spans = b.spans_m
+        if b.kind == "library":
+            spans = tuple(s.length_m for s in get_bridge(b.name).spans)
+        bound = min(spans) / 4.0
         for name, z in b.strain_fibre_m.items():
             if abs(z) > bound:
                 raise ScenarioError(
@@ -565,12 +571,6 @@ def _check_strain_keys(scenario: Scenario, kind) -> None:
                     f"a quarter of the shortest span, {bound:g} m (a member deeper than that "
                     "is no Euler-Bernoulli beam)"
                 )
-    if b.strain_fibre_m and b.kind == "library":
-        raise ScenarioError(
-            f"bridge.strain_fibre_m = {b.strain_fibre_m!r}: bridge.kind = 'library' gives no "
-            "curvatures (strain output: simply_supported, span_line, or a modal table with "
-            "the array 'vertical_curvature')"
-        )
     if b.strain_fibre_m and b.kind == "modal_table" and b.table:
         path = scenario.base_dir / b.table
         try:

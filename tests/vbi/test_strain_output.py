@@ -209,7 +209,10 @@ def test_linear_vehicle_fused_and_composed_agree_with_the_correction():
     [
         ({"strain_fibre_m": {"h": -1.0}}, r"bridge.strain_fibre_m.h: no sensor of that name"),
         ({"strain_fibre_m": {"g": -7.0}}, r"bridge.strain_fibre_m.g = -7.0 is out of range"),
-        ({"kind": "library", "name": "seed003_single_25"}, r"'library' gives no curvatures"),
+        (
+            {"kind": "library", "name": "seed003_single_25", "strain_fibre_m": {"g": 6.5}},
+            r"bridge.strain_fibre_m.g = 6.5 is out of range: \|z\| must be at most .* 6.25 m",
+        ),
         (
             {
                 "kind": "library",
@@ -309,3 +312,26 @@ def test_span_line_runs_with_strain_and_the_static_correction():
     print(f"span line at 9 km/h: strain against the static influence line {err:.2e}")
     # the dynamic part only (load entering at 2.5 m/s): measured 2.2e-3
     assert err < 7e-3
+
+
+def test_library_fe_line_curvature_of_its_first_vertical_bending_mode():
+    # the seed003 single 25 m girder (full FE, frame model, 0.5 m stations) hung from flexible
+    # pier caps: its first vertical bending mode is close to a half sine on the moving
+    # bearings, w'' = -(pi / L)^2 (w - w_ends) at mid-span
+    table = _scenario(
+        kind="library", name="seed003_single_25", method="full", n_modes=4, sensors_m={}
+    )
+    table["bridge"]["strain_fibre_m"] = {}
+    model = build_modal_model(scenario_from_dict(table).bridge)
+    j = next(i for i, d in enumerate(model.descriptions) if "vertical bending, 1" in d)
+    tab = model.vertical
+    s = tab.s_m
+    w = tab.values[:, j]
+    mid = int(np.argmin(np.abs(s - s.mean())))
+    ratio = tab.curvature(s[mid : mid + 1])[0, j] / (
+        -((np.pi / 25.0) ** 2) * (w[mid] - 0.5 * (w[0] + w[-1]))
+    )
+    print(f"FE line, mode {j + 1}: curvature / half-sine estimate {ratio:.4f}")
+    # measured 0.990 (0.960 on the coarse 2.5 m stations: (k h)^2 / 12 of the differences
+    # plus the shape's departure from a sine)
+    assert ratio == pytest.approx(0.990, abs=0.005)

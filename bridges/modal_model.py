@@ -24,6 +24,13 @@ from typing import Protocol
 
 import numpy as np
 
+from vbi.track.load_spread import (
+    DiscreteSpreadShapes,
+    LoadSpread,
+    WinklerSineShapes,
+    tabulated_spread_values,
+)
+
 
 class ModeShapes(Protocol):
     """Mode shapes along the track, evaluated for many points at once."""
@@ -192,6 +199,10 @@ class ModalModel:
         Total length of the bridge [m] (contacts beyond it are on rigid ground).
     source : str
         Where the model comes from.
+    load_spread : LoadSpread or None
+        How the rail and sleepers spread a contact force onto the deck
+        (:mod:`vbi.track.load_spread`); ``None``: point loads. The contacts load the deck and
+        see it through :attr:`contact_vertical`; sensors stay at their points.
     """
 
     frequencies_hz: np.ndarray
@@ -204,10 +215,36 @@ class ModalModel:
     source: str = ""
     lateral: ModeShapes | None = None
     torsion: ModeShapes | None = None
+    load_spread: LoadSpread | None = None
 
     @property
     def n_modes(self) -> int:
         return int(self.frequencies_hz.size)
+
+    @property
+    def contact_vertical(self) -> ModeShapes:
+        """The vertical shapes a contact force acts through (and the deck displacement a wheel
+        sees): :attr:`vertical` for point loads, else ``sum_j w_j vertical(s + d_j)``
+        (:attr:`load_spread`), tabulated once for a continuous kernel (:func:`_spread_table`)
+        and evaluated directly for a kernel of a few points."""
+        spread = self.load_spread
+        if spread is None:
+            return self.vertical
+        cached = self.__dict__.get("_contact_vertical")
+        if cached is None or cached[0] is not spread:
+            if spread.smooth:
+                shapes = _spread_table(self.vertical, spread, self.length_m)
+            else:
+                shapes = DiscreteSpreadShapes(self.vertical, spread)
+            cached = (spread, shapes)
+            object.__setattr__(self, "_contact_vertical", cached)
+        return cached[1]
+
+    def with_load_spread(self, spread: LoadSpread | None) -> ModalModel:
+        """The same model with contact forces spread by ``spread`` (``None``: point loads)."""
+        if spread is None and self.load_spread is None:
+            return self
+        return dataclasses.replace(self, load_spread=spread)
 
     @property
     def omegas(self) -> np.ndarray:
@@ -271,6 +308,44 @@ class ModalModel:
     def with_sensors(self, sensors_m: dict[str, float]) -> ModalModel:
         """The same model with extra (or replaced) named sensor points."""
         return dataclasses.replace(self, sensors_m={**self.sensors_m, **sensors_m})
+
+
+#: a continuous kernel's spread shapes are tabulated this far beyond the deck, in kernel
+#: lengths (the Winkler kernel is below 1e-9 of its peak there)
+SPREAD_TABLE_REACH = 21.0
+
+#: grid points of the spread table per kernel length
+SPREAD_TABLE_DENSITY = 8
+
+
+def _spread_table(shapes: ModeShapes, spread: LoadSpread, length_m: float) -> TabulatedModeShapes:
+    """The spread shapes of a continuous kernel as a cubic Hermite table: values and slopes
+    on a grid of :data:`SPREAD_TABLE_DENSITY` points per kernel length over the deck and
+    :data:`SPREAD_TABLE_REACH` kernel lengths beyond it; in closed form for sine modes
+    (:func:`vbi.track.load_spread.winkler_sine_shapes`), by the kernel's rule otherwise. On
+    a 4.17 m panel (120 modes) the moment under the load is within 1e-6 of its peak of the
+    closed-form convolution (tests/vbi/test_load_spread.py)."""
+    lo, hi = _support(shapes, length_m)
+    reach = max(SPREAD_TABLE_REACH * spread.length_m, spread.reach_m)
+    n = int(np.ceil((hi - lo + 2.0 * reach) * SPREAD_TABLE_DENSITY / spread.length_m)) + 1
+    grid = np.linspace(lo - reach, hi + reach, n)
+    if isinstance(shapes, SineModeShapes) and spread.kernel == "winkler":
+        values, slopes = WinklerSineShapes(shapes, spread.length_m).evaluate(grid)
+    else:
+        values, slopes = tabulated_spread_values(shapes, spread, grid)
+    return TabulatedModeShapes(grid, values, slopes, taper_m=spread.length_m)
+
+
+def _support(shapes: ModeShapes, length_m: float) -> tuple[float, float]:
+    """Arc lengths [m] outside which ``shapes`` vanish: the spans of sine modes, a table's
+    grid and tapers, else ``[0, length_m]``."""
+    if isinstance(shapes, SineModeShapes):
+        return float(shapes.span_start_m.min()), float(
+            (shapes.span_start_m + shapes.span_length_m).max()
+        )
+    if isinstance(shapes, TabulatedModeShapes):
+        return float(shapes.s_m[0] - shapes.taper_m), float(shapes.s_m[-1] + shapes.taper_m)
+    return 0.0, float(length_m)
 
 
 def _truncate_shapes(shapes: ModeShapes, n: int) -> ModeShapes:

@@ -38,6 +38,7 @@ from vbi.scenario_parts import build_alignment, build_irregularity, build_modal_
 from vbi.systems.modal_bridge import ModalBridge
 from vbi.systems.tyre_set import RUNNING
 from vbi.systems.vehicle_kind import LoggedPort, VehicleHandles, VehicleKind, VehicleSetup
+from vbi.track.load_spread import load_spread
 
 __all__ = ["CoupledModel", "LoggedPort", "build_coupled_model"]
 
@@ -128,7 +129,9 @@ def build_coupled_model(
     kind = kinds.get_kind(v_cfg.kind)
     params = from_table(kind.parameters, v_cfg.parameters, "vehicle.parameters")
     prepared = kind.prepare(params, v_cfg)
-    modal = build_modal_model(scenario.bridge, scenario.base_dir)
+    modal = build_modal_model(scenario.bridge, scenario.base_dir).with_load_spread(
+        load_spread(scenario.track.load_spread_kernel, scenario.track.load_spread_m)
+    )
     reach = kind.reach(prepared)
     speed = v_cfg.speed_mps
     duration = sim.duration_s

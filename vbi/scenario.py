@@ -25,6 +25,7 @@ from vbi.integrators import INTEGRATORS
 from vbi.sensor_effects import SensorsConfig
 from vbi.track.contact_profile import parse_wheel_defects
 from vbi.track.irregularity import psd_names
+from vbi.track.load_spread import KERNELS
 from vbi.track.segment_tables import alignment_from_tables
 
 CONTACT_LAWS = ("linear", "polynomial", "iwtcm", "hertz")
@@ -100,10 +101,32 @@ class VehicleConfig:
 
     kind: str = value("vehicle model: a registered kind (`vbi keys` lists them)", "sprung_mass")
     speed_kmh: float = positive("forward speed [km/h]", 90.0)
-    start_m: float = value("arc length of the leading contact at t = 0 [m]", 0.0)
+    start_m: float = value(
+        "arc length of the leading contact at t = 0 [m]; with direction = -1 its distance "
+        "travelled measured from the far end (s = bridge length - start_m: -5 is 5 m before "
+        "the far end)",
+        0.0,
+    )
+    direction: int = value(
+        "moving_force: direction of travel, 1 towards increasing s (enters at s = 0), -1 towards "
+        "s = 0 (enters at the far end; the other axles behind the first at larger s)",
+        1,
+    )
     loads_N: tuple[float, ...] = value("moving_force: load of each axle [N]", (), gt=0.0)
     offsets_m: tuple[float, ...] = value(
         "moving_force: distance of each axle behind the first [m]", (), ge=0.0
+    )
+    axle_groups: dict[str, tuple[int, ...]] = value(
+        "moving_force: named groups of axles (cars, bogies), {name = [axle indices from 0]}, "
+        "each axle in one group at most",
+        {},
+        ge=0,
+    )
+    group_load_factors: dict[str, float] = value(
+        "moving_force: factor on loads_N of the axles of a group {name = factor}; a group "
+        "without one: 1",
+        {},
+        gt=0.0,
     )
     parameters: dict[str, Any] = value("the vehicle kind's own parameters", {})
 
@@ -198,7 +221,8 @@ class IrregularityConfig:
 
 @dataclass(frozen=True)
 class TrackConfig:
-    """Horizontal alignment for 3D (multibody) vehicles.
+    """Horizontal alignment for 3D (multibody) vehicles, and the load spread by the rail and
+    sleepers for the vertical kinds (:mod:`vbi.track.load_spread`).
 
     Each segment is a table ``{type = "straight" | "arc" | "clothoid", length_m = ...}`` with
     ``radius_m`` and ``direction`` (+1 left, -1 right) for arcs, ``radius_start_m`` /
@@ -213,6 +237,19 @@ class TrackConfig:
         "design speed for the equilibrium cant atan(V^2/(g R)) of arcs without a cant [km/h]",
         None,
         gt=0.0,
+    )
+    load_spread_m: float = non_negative(
+        "moving_force and linear vehicles on a modal bridge: length over which the rail and "
+        "sleepers spread each contact force onto the deck [m], the rail's characteristic length "
+        "(4 EI_rail / k)^(1/4) for load_spread_kernel 'winkler', the sleeper spacing for "
+        "'en1991_sleepers'; 0: point loads",
+        0.0,
+    )
+    load_spread_kernel: str = choice(
+        "the load spread: 'winkler' (rail on an elastic foundation, Hetenyi 1946) or "
+        "'en1991_sleepers' (EN 1991-2 6.3.6.1: 1/4, 1/2, 1/4 on three sleepers)",
+        KERNELS,
+        "winkler",
     )
 
 
@@ -364,6 +401,11 @@ def validate(scenario: Scenario) -> None:
             "bridge.rayleigh_frequencies_hz and bridge.rayleigh_damping_ratios must both be "
             f"given with 2 entries, got {list(b.rayleigh_frequencies_hz)} and "
             f"{list(b.rayleigh_damping_ratios)}"
+        )
+    if v.direction not in (1, -1):
+        raise ScenarioError(
+            f"vehicle.direction = {v.direction!r} is not allowed: use 1 (towards increasing s) "
+            "or -1 (entering at the far end, towards s = 0)"
         )
     kind = kinds.get_kind(v.kind)
     if v.parameters and not dataclasses.fields(kind.parameters):

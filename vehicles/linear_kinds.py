@@ -35,6 +35,9 @@ from vehicles.coach_seed002 import CoachParameters, coach_seed002_vertical
 from vehicles.linear_effects import LinearEffectParameters, apply_linear_effects
 from vehicles.linear_models import LINEAR_VEHICLES
 
+#: the load spread by the rail and sleepers (vbi.track.load_spread), read by every vertical kind
+SPREAD_KEYS = frozenset({"track.load_spread_m", "track.load_spread_kernel"})
+
 #: scenario keys read by the linear kinds (the radial law, the wheel defects, the irregularity)
 LINEAR_KEYS = frozenset(
     {
@@ -47,6 +50,7 @@ LINEAR_KEYS = frozenset(
         "contact.wheel_out_of_round",
         "contact.wheel_flats",
         "irregularity",
+        *SPREAD_KEYS,
     }
 )
 
@@ -110,10 +114,46 @@ class NoParameters:
 
 @dataclass(frozen=True)
 class AxleLoads:
-    """The axles of a moving force: loads [N] and distances behind the first [m]."""
+    """The axles of a moving force: loads [N] (the group load factors applied), distances
+    behind the first [m] and the direction of travel (1 or -1)."""
 
     loads_N: np.ndarray
     offsets_m: np.ndarray
+    direction: int = 1
+
+
+def group_factors(n_axles: int, groups: dict, factors: dict) -> np.ndarray:
+    """Factor of each axle [-] from ``vehicle.axle_groups`` and ``vehicle.group_load_factors``
+    (an axle in no group, or in a group without a factor: 1).
+
+    Raises
+    ------
+    ScenarioError
+        An axle index out of range, an axle in two groups, a factor on an undeclared group.
+    """
+    out = np.ones(n_axles)
+    owner: dict[int, str] = {}
+    for name, axles in groups.items():
+        for k in axles:
+            if not 0 <= k < n_axles:
+                raise ScenarioError(
+                    f"vehicle.axle_groups.{name} = {list(axles)}: axle {k} is out of range: the "
+                    f"vehicle has {n_axles} axles (vehicle.loads_N), allowed 0..{n_axles - 1}"
+                )
+            if k in owner:
+                raise ScenarioError(
+                    f"vehicle.axle_groups.{name} = {list(axles)}: axle {k} is already in group "
+                    f"{owner[k]!r}: an axle belongs to one group at most"
+                )
+            owner[k] = name
+    for name, f in factors.items():
+        if name not in groups:
+            raise ScenarioError(
+                f"vehicle.group_load_factors.{name} = {f!r}: no such group in "
+                f"vehicle.axle_groups (declared: {', '.join(groups) or 'none'})"
+            )
+        out[list(groups[name])] = f
+    return out
 
 
 def _prepare_loads(params: NoParameters, vehicle) -> AxleLoads:
@@ -126,13 +166,25 @@ def _prepare_loads(params: NoParameters, vehicle) -> AxleLoads:
         )
     loads = np.asarray(vehicle.loads_N, dtype=float)
     offsets = np.asarray(vehicle.offsets_m or np.zeros(loads.size), dtype=float)
-    return AxleLoads(loads, offsets)
+    if vehicle.axle_groups or vehicle.group_load_factors:
+        loads = loads * group_factors(loads.size, vehicle.axle_groups, vehicle.group_load_factors)
+    return AxleLoads(loads, offsets, vehicle.direction)
 
 
 def _build_moving_force(builder: DiagramBuilder, setup: VehicleSetup) -> VehicleHandles:
     axles, v_cfg = setup.prepared, setup.vehicle
+    # direction -1: start_m is measured from the far end of the bridge (none: s = 0)
+    far_end = setup.modal.length_m if setup.modal is not None else 0.0
     vehicle = builder.AddNamedSystem(
-        "vehicle", MovingLoads(axles.loads_N, axles.offsets_m, v_cfg.speed_mps, v_cfg.start_m)
+        "vehicle",
+        MovingLoads(
+            axles.loads_N,
+            axles.offsets_m,
+            v_cfg.speed_mps,
+            v_cfg.start_m,
+            direction=axles.direction,
+            far_end_m=far_end,
+        ),
     )
     names = [f"axle{k + 1}" for k in range(axles.loads_N.size)]
     logged = {
@@ -157,12 +209,24 @@ def _build_moving_force(builder: DiagramBuilder, setup: VehicleSetup) -> Vehicle
 
 MOVING_FORCE = VehicleKind(
     name="moving_force",
-    description="constant axle loads moving at the speed (vehicle.loads_N, vehicle.offsets_m)",
+    description=(
+        "constant axle loads moving at the speed (vehicle.loads_N, vehicle.offsets_m; "
+        "vehicle.axle_groups and group_load_factors, vehicle.direction)"
+    ),
     parameters=NoParameters,
     prepare=_prepare_loads,
     build=_build_moving_force,
     reach=lambda axles: Reach(0.0, float(np.max(axles.offsets_m)), float(np.max(axles.offsets_m))),
-    scenario_keys=frozenset({"vehicle.loads_N", "vehicle.offsets_m"}),
+    scenario_keys=frozenset(
+        {
+            "vehicle.loads_N",
+            "vehicle.offsets_m",
+            "vehicle.axle_groups",
+            "vehicle.group_load_factors",
+            "vehicle.direction",
+            *SPREAD_KEYS,
+        }
+    ),
     n_dofs=lambda axles: 0,
 )
 

@@ -28,7 +28,10 @@ MULTIBODY_KEYS = frozenset(
     {
         "contact.tyre_model",
         "contact.tyre_radial_stiffness_N_per_m",
-        "track",
+        # the alignment (not the load spread of the vertical kinds)
+        "track.segments",
+        "track.start_heading_rad",
+        "track.design_speed_kmh",
         "irregularity",
         "irregularity.lateral_psd",
         "irregularity.lateral_same_left_right",

@@ -249,7 +249,8 @@ CASES: dict[str, Case] = {
     ),
     "kind_track_on_2d": run_case(
         scenario=toml({"track.segments": [{"type": "straight", "length_m": 100.0}]}),
-        message="the [track] table does not apply to vehicle.kind = 'sprung_mass'",
+        message="track.segments = [{'type': 'straight', 'length_m': 100.0}] does not apply to "
+        "vehicle.kind = 'sprung_mass'",
     ),
     "kind_irregularity_on_moving_force": run_case(
         scenario=toml(

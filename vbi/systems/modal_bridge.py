@@ -81,6 +81,11 @@ class ModalBridge(LeafSystem):
         for d in directions:
             if getattr(model, d) is None:
                 raise ValueError(f"directions contains {d!r} but the modal model has no {d} shapes")
+        if directions != ("vertical",) and model.load_spread is not None:
+            raise ValueError(
+                f"directions = {directions!r}: a load spread (model.load_spread) acts on the "
+                "vertical interface only"
+            )
         self.directions = directions
         self.model = model
         self.n_modes = n = model.n_modes
@@ -277,7 +282,9 @@ class VerticalShapes:
     The one evaluation :class:`ModalBridge` and the fused
     :class:`~vbi.systems.vertical_vbi.VerticalVbi` share: a :class:`HermiteShapeTable` for
     tabulated shapes, the model's own ``evaluate`` (e.g. the analytic sines of simply supported
-    spans) otherwise.
+    spans) otherwise. With a load spread (:attr:`ModalModel.load_spread`) these are the spread
+    shapes :attr:`ModalModel.contact_vertical`, so generalized forces and the deck a wheel sees
+    use the same spread; the sensors keep the point shapes.
 
     Parameters
     ----------
@@ -286,10 +293,12 @@ class VerticalShapes:
     """
 
     def __init__(self, model: ModalModel) -> None:
-        self._shapes = model.vertical
-        self._table = HermiteShapeTable.from_shapes((model.vertical,))
+        # the shapes a contact acts through: spread by the rail and sleepers when the model
+        # has a load spread (bridges.modal_model.ModalModel.contact_vertical)
+        shapes = model.contact_vertical
+        self._shapes = shapes
+        self._table = HermiteShapeTable.from_shapes((shapes,))
         self._one_span = None
-        shapes = model.vertical
         if (
             isinstance(shapes, SineModeShapes)
             and np.all(shapes.span_start_m == shapes.span_start_m[0])

@@ -7,7 +7,9 @@ from pydrake.systems.framework import LeafSystem
 
 
 class MovingLoads(LeafSystem):
-    """Point loads ``P_i`` [N, downward positive] at ``s_i(t) = s0 - a_i + v t``.
+    """Point loads ``P_i`` [N, downward positive] at ``s_i(t) = s0 - a_i + v t`` (direction 1)
+    or ``s_i(t) = s_end - (s0 - a_i + v t)`` (direction -1: entering at the far end
+    ``s_end`` and travelling towards s = 0, the axles behind the first at larger s).
 
     Parameters
     ----------
@@ -18,19 +20,35 @@ class MovingLoads(LeafSystem):
     speed_mps : float
         Travel speed [m/s].
     start_m : float
-        Arc length of the reference point at t = 0 [m].
+        Arc length of the reference point at t = 0 [m]; direction -1: its distance travelled
+        from the far end (the point is at ``far_end_m - start_m``).
+    direction : int
+        1 towards increasing s, -1 towards s = 0.
+    far_end_m : float
+        Arc length of the far end [m] (the bridge length), where direction -1 starts counting.
 
     Ports
     -----
     outputs
-        ``contact_points`` (2 nc): ``s`` [m] then ``ds/dt`` [m/s] (time only).
+        ``contact_points`` (2 nc): ``s`` [m] then ``ds/dt`` [m/s] (``direction`` times the
+        speed; time only).
         ``deck_forces`` (nc): vertical force on the deck [N, upward positive] = ``-P``.
     """
 
     def __init__(
-        self, loads_N: np.ndarray, offsets_m: np.ndarray, speed_mps: float, start_m: float = 0.0
+        self,
+        loads_N: np.ndarray,
+        offsets_m: np.ndarray,
+        speed_mps: float,
+        start_m: float = 0.0,
+        *,
+        direction: int = 1,
+        far_end_m: float = 0.0,
     ) -> None:
         LeafSystem.__init__(self)
+        if direction not in (1, -1):
+            raise ValueError(f"direction = {direction!r}: allowed 1 or -1")
+        self.direction, self.far_end = int(direction), float(far_end_m)
         self.loads = np.asarray(loads_N, dtype=float)
         self.offsets = np.asarray(offsets_m, dtype=float)
         self.speed = float(speed_mps)
@@ -45,7 +63,10 @@ class MovingLoads(LeafSystem):
 
     def _calc_contact_points(self, context, output) -> None:
         s = self.start - self.offsets + self.speed * context.get_time()
-        output.SetFromVector(np.concatenate([s, np.full(self.n_contacts, self.speed)]))
+        if self.direction == 1:
+            output.SetFromVector(np.concatenate([s, np.full(self.n_contacts, self.speed)]))
+        else:
+            output.SetFromVector(np.concatenate([self.far_end - s, np.full(s.size, -self.speed)]))
 
     def _calc_deck_forces(self, context, output) -> None:
         output.SetFromVector(-self.loads)

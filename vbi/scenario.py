@@ -111,6 +111,7 @@ class VehicleConfig:
         "moving_force: direction of travel, 1 towards increasing s (enters at s = 0), -1 towards "
         "s = 0 (enters at the far end; the other axles behind the first at larger s)",
         1,
+        choices=(1, -1),
     )
     loads_N: tuple[float, ...] = value("moving_force: load of each axle [N]", (), gt=0.0)
     offsets_m: tuple[float, ...] = value(

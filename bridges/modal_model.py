@@ -29,6 +29,7 @@ from vbi.track.load_spread import (
     LoadSpread,
     WinklerSineShapes,
     tabulated_spread_values,
+    winkler_hermite_values,
 )
 
 
@@ -322,7 +323,8 @@ def _spread_table(shapes: ModeShapes, spread: LoadSpread, length_m: float) -> Ta
     """The spread shapes of a continuous kernel as a cubic Hermite table: values and slopes
     on a grid of :data:`SPREAD_TABLE_DENSITY` points per kernel length over the deck and
     :data:`SPREAD_TABLE_REACH` kernel lengths beyond it; in closed form for sine modes
-    (:func:`vbi.track.load_spread.winkler_sine_shapes`), by the kernel's rule otherwise. On
+    (:func:`vbi.track.load_spread.winkler_sine_shapes`), piece by piece for a table
+    (:func:`vbi.track.load_spread.winkler_hermite_values`), by the kernel's rule otherwise. On
     a 4.17 m panel (120 modes) the moment under the load is within 1e-6 of its peak of the
     closed-form convolution (tests/vbi/test_load_spread.py)."""
     lo, hi = _support(shapes, length_m)
@@ -331,6 +333,10 @@ def _spread_table(shapes: ModeShapes, spread: LoadSpread, length_m: float) -> Ta
     grid = np.linspace(lo - reach, hi + reach, n)
     if isinstance(shapes, SineModeShapes) and spread.kernel == "winkler":
         values, slopes = WinklerSineShapes(shapes, spread.length_m).evaluate(grid)
+    elif isinstance(shapes, TabulatedModeShapes) and spread.kernel == "winkler":
+        values, slopes = winkler_hermite_values(
+            shapes.s_m, shapes.values, shapes.slopes, shapes.taper_m, spread.length_m, grid
+        )
     else:
         values, slopes = tabulated_spread_values(shapes, spread, grid)
     return TabulatedModeShapes(grid, values, slopes, taper_m=spread.length_m)

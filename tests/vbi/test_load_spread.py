@@ -14,13 +14,14 @@ x (L - a) / L beyond; deflection from the elastic curve of a point load.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 from numpy.polynomial import Polynomial
 
-from bridges.modal_model import simply_supported_beam
+from bridges.modal_model import TabulatedModeShapes, simply_supported_beam
 from vbi.config import ScenarioError
 from vbi.diagram import build_coupled_model
 from vbi.scenario import scenario_from_dict
@@ -236,3 +237,30 @@ def test_load_spread_refused_where_it_does_not_apply():
         scenario_from_dict(_scenario({"load_spread_m": 0.5, "load_spread_kernel": "rail"}))
     with pytest.raises(ScenarioError, match=r"track.load_spread_m = -0.1 is out of range"):
         scenario_from_dict(_scenario({"load_spread_m": -0.1}))
+
+
+def test_tabulated_shapes_spread_as_the_closed_form_of_the_same_beam():
+    """A modal table of the panel's 20 sine modes (grid 0.01 m: its cubic Hermite interpolant
+    is within 1.3e-6 of mode 20) spread piece by piece (winkler_hermite_values) against the
+    sines spread in closed form: the static moment at the gauge under the spread load."""
+    beam = simply_supported_beam(
+        spans_m=[SPAN], youngs_modulus_Pa=E, second_moment_m4=I, mass_per_length_kg_per_m=MU,
+        n_modes=20,
+    )  # fmt: skip
+    grid = np.linspace(0.0, SPAN, 418)
+    phi, dphi = beam.vertical.evaluate(grid)
+    table = dataclasses.replace(beam, vertical=TabulatedModeShapes(grid, phi, dphi, taper_m=0.01))
+    k = beam.vertical.wavenumber_per_m
+    curvature = -(k**2) * np.sin(k * X_S) / (beam.modal_masses_kg * beam.omegas**2)
+    a = np.linspace(-1.5, SPAN + 1.5, 121)
+    length = 0.3
+    spread = load_spread("winkler", length)
+    moment = {
+        name: EI * model.with_load_spread(spread).contact_vertical.evaluate(a)[0] @ curvature
+        for name, model in (("sines", beam), ("table", table))
+    }
+    err = np.max(np.abs(moment["table"] - moment["sines"])) / np.max(np.abs(moment["sines"]))
+    print(f"tabulated route against the closed form: {err:.2e} of the peak")
+    # measured 3.6e-8 (the table's own interpolation error, the quadrature of the pieces and
+    # the spread table of 8 points per L); 3x
+    assert err < 1.1e-7

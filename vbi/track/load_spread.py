@@ -241,6 +241,86 @@ class WinklerSineShapes:
         )
 
 
+#: Gauss-Legendre points per piece of :func:`winkler_hermite_values`
+HERMITE_GAUSS_POINTS = 8
+
+_HERMITE_VALUE = np.array(  # coefficients of t^0..t^3 of the basis of [y_a, h m_a, y_b, h m_b]
+    [[1.0, 0.0, -3.0, 2.0], [0.0, 1.0, -2.0, 1.0], [0.0, 0.0, 3.0, -2.0], [0.0, 0.0, -1.0, 1.0]]
+)
+_HERMITE_SLOPE = np.array(  # their t-derivatives
+    [[0.0, -6.0, 6.0, 0.0], [1.0, -4.0, 3.0, 0.0], [0.0, 6.0, -6.0, 0.0], [0.0, -2.0, 3.0, 0.0]]
+)
+
+
+def winkler_hermite_values(
+    s_m: np.ndarray,
+    values: np.ndarray,
+    slopes: np.ndarray,
+    taper_m: float,
+    characteristic_length_m: float,
+    targets_m: np.ndarray,
+    *,
+    reach: float = 21.0,
+    chunk: int = 64,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Tabulated shapes (cubic Hermite on a grid, linear tapers to zero beyond its ends: the
+    interpolant of :class:`bridges.modal_model.TabulatedModeShapes`) under the Winkler-spread
+    load, at ``targets_m``.
+
+    The convolution of the interpolant with :func:`winkler_kernel` piece by piece: each piece
+    (grid interval or taper) split at the target, :data:`HERMITE_GAUSS_POINTS` Gauss-Legendre
+    points on each part (the kernel is smooth on either side of the load, so the pieces'
+    cubics are integrated to about round-off for pieces up to about the kernel's length),
+    pieces within ``reach`` kernel lengths of the target (the kernel is below 1e-9 of its peak
+    beyond 21). Slopes: the same for the interpolant's slopes (it is continuous, so the
+    convolution's derivative is the convolution of its derivative).
+
+    Returns
+    -------
+    values, slopes : ndarray, (len(targets_m), n_modes)
+        Spread shapes [-] and slopes [1/m].
+    """
+    grid = np.asarray(s_m, dtype=float)
+    length, tau = float(characteristic_length_m), float(taper_m)
+    y0, y1 = values[0], values[-1]
+    h = np.diff(grid)[:, None]
+    rows = np.concatenate(  # per piece [y_a, h m_a, y_b, h m_b] (tapers: linear, h m = y)
+        [
+            np.stack([np.zeros_like(y0), y0, y0, y0])[None],
+            np.stack([values[:-1], h * slopes[:-1], values[1:], h * slopes[1:]], axis=1),
+            np.stack([y1, -y1, np.zeros_like(y1), -y1])[None],
+        ]
+    )
+    lo = np.concatenate([[grid[0] - tau], grid[:-1], [grid[-1]]])
+    hi = np.concatenate([[grid[0]], grid[1:], [grid[-1] + tau]])
+    xi, wi = np.polynomial.legendre.leggauss(HERMITE_GAUSS_POINTS)
+    targets = np.asarray(targets_m, dtype=float)
+    out_v = np.zeros((targets.size, values.shape[1]))
+    out_d = np.zeros_like(out_v)
+    for i in range(0, targets.size, chunk):
+        s = targets[i : i + chunk]
+        p0 = int(np.searchsorted(hi, s[0] - reach * length))
+        p1 = int(np.searchsorted(lo, s[-1] + reach * length, side="right"))
+        if p1 <= p0:
+            continue
+        a, b = lo[p0:p1], hi[p0:p1]
+        cut = np.clip(s[:, None], a, b)  # (t, p): each piece split at the load
+        wv = np.zeros((s.size, p1 - p0, 4))
+        wd = np.zeros_like(wv)
+        for left, right in ((a, cut), (cut, b)):
+            half = 0.5 * (right - left)  # (t, p)
+            y = (left + half)[..., None] + half[..., None] * xi  # (t, p, g)
+            tt = (y - a[:, None]) / (b - a)[:, None]
+            k = winkler_kernel(y - s[:, None, None], length) * (half[..., None] * wi)
+            powers = np.stack([np.ones_like(tt), tt, tt * tt, tt**3], axis=-1)  # (t, p, g, 4)
+            kp = np.einsum("tpg,tpgr->tpr", k, powers)
+            wv += kp @ _HERMITE_VALUE.T
+            wd += (kp @ _HERMITE_SLOPE.T) / (b - a)[:, None]
+        out_v[i : i + chunk] = np.einsum("tpj,pjn->tn", wv, rows[p0:p1])
+        out_d[i : i + chunk] = np.einsum("tpj,pjn->tn", wd, rows[p0:p1])
+    return out_v, out_d
+
+
 def tabulated_spread_values(
     shapes, spread: LoadSpread, grid_m: np.ndarray, *, chunk: int = 64
 ) -> tuple[np.ndarray, np.ndarray]:

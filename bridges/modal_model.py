@@ -226,18 +226,13 @@ class ModalModel:
     def contact_vertical(self) -> ModeShapes:
         """The vertical shapes a contact force acts through (and the deck displacement a wheel
         sees): :attr:`vertical` for point loads, else ``sum_j w_j vertical(s + d_j)``
-        (:attr:`load_spread`), tabulated once for a continuous kernel (:func:`_spread_table`)
-        and evaluated directly for a kernel of a few points."""
+        (:attr:`load_spread`, by :func:`spread_shapes`, once per model)."""
         spread = self.load_spread
         if spread is None:
             return self.vertical
         cached = self.__dict__.get("_contact_vertical")
         if cached is None or cached[0] is not spread:
-            if spread.smooth:
-                shapes = _spread_table(self.vertical, spread, self.length_m)
-            else:
-                shapes = DiscreteSpreadShapes(self.vertical, spread)
-            cached = (spread, shapes)
+            cached = (spread, spread_shapes(self.vertical, spread, self.length_m))
             object.__setattr__(self, "_contact_vertical", cached)
         return cached[1]
 
@@ -319,14 +314,34 @@ SPREAD_TABLE_REACH = 21.0
 SPREAD_TABLE_DENSITY = 8
 
 
-def _spread_table(shapes: ModeShapes, spread: LoadSpread, length_m: float) -> TabulatedModeShapes:
-    """The spread shapes of a continuous kernel as a cubic Hermite table: values and slopes
-    on a grid of :data:`SPREAD_TABLE_DENSITY` points per kernel length over the deck and
-    :data:`SPREAD_TABLE_REACH` kernel lengths beyond it; in closed form for sine modes
+def spread_shapes(shapes: ModeShapes, spread: LoadSpread, length_m: float = 0.0) -> ModeShapes:
+    """Any point-load shapes ``f(s)`` (mode shapes, or influence lines tabulated as
+    :class:`TabulatedModeShapes` with one column per quantity) as the shapes of the load
+    spread by ``spread``: ``sum_j w_j f(s + d_j)``, the one route of the contacts' shapes
+    (:attr:`ModalModel.contact_vertical`), so that a static correction spreads its influence
+    lines exactly as the modes.
+
+    A kernel of a few points (EN 1991-2's sleepers) is evaluated directly
+    (:class:`vbi.track.load_spread.DiscreteSpreadShapes`). A continuous kernel (Winkler) is
+    tabulated as cubic Hermite values and slopes on a grid of :data:`SPREAD_TABLE_DENSITY`
+    points per kernel length over the deck and :data:`SPREAD_TABLE_REACH` kernel lengths
+    beyond it; in closed form for sine modes
     (:func:`vbi.track.load_spread.winkler_sine_shapes`), piece by piece for a table
     (:func:`vbi.track.load_spread.winkler_hermite_values`), by the kernel's rule otherwise. On
     a 4.17 m panel (120 modes) the moment under the load is within 1e-6 of its peak of the
-    closed-form convolution (tests/vbi/test_load_spread.py)."""
+    closed-form convolution (tests/vbi/test_load_spread.py).
+
+    Parameters
+    ----------
+    shapes : ModeShapes
+        The point-load shapes.
+    spread : LoadSpread
+        The kernel's rule.
+    length_m : float
+        Where shapes other than sines and tables vanish: outside ``[0, length_m]`` [m].
+    """
+    if not spread.smooth:
+        return DiscreteSpreadShapes(shapes, spread)
     lo, hi = _support(shapes, length_m)
     reach = max(SPREAD_TABLE_REACH * spread.length_m, spread.reach_m)
     n = int(np.ceil((hi - lo + 2.0 * reach) * SPREAD_TABLE_DENSITY / spread.length_m)) + 1

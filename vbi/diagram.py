@@ -40,7 +40,7 @@ from vbi.systems.tyre_set import RUNNING
 from vbi.systems.vehicle_kind import LoggedPort, VehicleHandles, VehicleKind, VehicleSetup
 from vbi.track.load_spread import load_spread
 
-__all__ = ["CoupledModel", "LoggedPort", "build_coupled_model"]
+__all__ = ["CoupledModel", "LoggedPort", "bridge_columns", "build_coupled_model"]
 
 
 @dataclass
@@ -286,37 +286,45 @@ def _add_bridge(builder: DiagramBuilder, modal: ModalModel, v: VehicleHandles) -
     return bridge
 
 
-def _bridge_logged(bridge: ModalBridge) -> dict[str, LoggedPort]:
-    sensors = bridge.sensor_names
-    logged = {
-        "bridge_displacement": LoggedPort(
-            bridge.sensor_displacements_port, [f"bridge_{k}_displacement_m" for k in sensors]
-        ),
-        "bridge_velocity": LoggedPort(
-            bridge.sensor_velocities_port, [f"bridge_{k}_velocity_mps" for k in sensors]
-        ),
-        "bridge_acceleration": LoggedPort(
-            bridge.sensor_accelerations_port, [f"bridge_{k}_acceleration_mps2" for k in sensors]
-        ),
+def bridge_columns(
+    sensor_names: list[str], strain_names: list[str], moments: bool, lateral: bool
+) -> dict[str, list[str]]:
+    """The columns the bridge logs, by logged output: displacement, velocity and acceleration
+    at its named sensors, strain (and, with ``moments``, moment) at its fibre sensors
+    ``strain_names``, the lateral ones for a bridge with lateral modes."""
+    columns = {
+        "bridge_displacement": [f"bridge_{k}_displacement_m" for k in sensor_names],
+        "bridge_velocity": [f"bridge_{k}_velocity_mps" for k in sensor_names],
+        "bridge_acceleration": [f"bridge_{k}_acceleration_mps2" for k in sensor_names],
     }
-    strain_names = getattr(bridge, "strain_names", [])
     if strain_names:
         # w'' from the modes (or with the static correction): -z w'' and, where EI is known,
         # the sagging moment EI w'' (vbi.systems.bridge_sensors)
-        logged["bridge_strain"] = LoggedPort(
-            bridge.sensor_strains_port, [f"bridge_{k}_strain" for k in strain_names]
-        )
-        if hasattr(bridge, "sensor_moments_port"):
-            logged["bridge_moment"] = LoggedPort(
-                bridge.sensor_moments_port, [f"bridge_{k}_moment_Nm" for k in strain_names]
-            )
-    if "lateral" in bridge.directions:
-        logged["bridge_lateral"] = LoggedPort(
-            bridge.sensor_lateral_displacements_port,
-            [f"bridge_{k}_lateral_displacement_m" for k in sensors],
-        )
-        logged["bridge_lateral_acceleration"] = LoggedPort(
-            bridge.sensor_lateral_accelerations_port,
-            [f"bridge_{k}_lateral_acceleration_mps2" for k in sensors],
-        )
-    return logged
+        columns["bridge_strain"] = [f"bridge_{k}_strain" for k in strain_names]
+        if moments:
+            columns["bridge_moment"] = [f"bridge_{k}_moment_Nm" for k in strain_names]
+    if lateral:
+        columns["bridge_lateral"] = [f"bridge_{k}_lateral_displacement_m" for k in sensor_names]
+        columns["bridge_lateral_acceleration"] = [
+            f"bridge_{k}_lateral_acceleration_mps2" for k in sensor_names
+        ]
+    return columns
+
+
+def _bridge_logged(bridge: ModalBridge) -> dict[str, LoggedPort]:
+    ports = {
+        "bridge_displacement": bridge.sensor_displacements_port,
+        "bridge_velocity": bridge.sensor_velocities_port,
+        "bridge_acceleration": bridge.sensor_accelerations_port,
+        "bridge_strain": getattr(bridge, "sensor_strains_port", None),
+        "bridge_moment": getattr(bridge, "sensor_moments_port", None),
+        "bridge_lateral": getattr(bridge, "sensor_lateral_displacements_port", None),
+        "bridge_lateral_acceleration": getattr(bridge, "sensor_lateral_accelerations_port", None),
+    }
+    columns = bridge_columns(
+        bridge.sensor_names,
+        getattr(bridge, "strain_names", []),
+        hasattr(bridge, "sensor_moments_port"),
+        "lateral" in bridge.directions,
+    )
+    return {key: LoggedPort(ports[key], names) for key, names in columns.items()}

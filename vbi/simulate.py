@@ -17,7 +17,6 @@ import pandas as pd
 from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 from pydrake.systems.framework import EventStatus
 
-from vbi.config import ScenarioError
 from vbi.diagram import CoupledModel, build_coupled_model
 from vbi.equilibrium import StaticEquilibriumError, solve_static_equilibrium, solve_steady_motion
 from vbi.exponential import EXPONENTIAL_INTEGRATORS, run_exponential
@@ -26,7 +25,6 @@ from vbi.results import Result, summarize
 from vbi.scenario import Scenario
 from vbi.sensor_effects import apply_sensor_effects, check_columns
 from vbi.state_info import describe_state
-from vbi.systems.vertical_vbi import VerticalVbi
 from vbi.validation import check_runnable
 
 __all__ = [
@@ -204,15 +202,10 @@ def run(model: CoupledModel, *, progress: Callable[[float], None] | None = None)
 
 def _integrate(model: CoupledModel, progress: Callable[[float], None] | None) -> Result:
     sim = model.scenario.simulation
+    # the validation pass checked these columns before the build where it knew them (its
+    # RunPlan.columns); a multibody kind's and a library line's are known from the model only
     check_columns(model.scenario.sensors, [c for p in model.logged.values() for c in p.columns])
     exponential = sim.integrator in EXPONENTIAL_INTEGRATORS
-    if exponential and not isinstance(model.bridge, VerticalVbi):
-        raise ScenarioError(
-            f"simulation.integrator = {sim.integrator!r} integrates a linear vehicle on a "
-            f"vertical bridge (the linear vehicle kinds); vehicle.kind = "
-            f"{model.scenario.vehicle.kind!r} needs a Drake integrator: use one of "
-            + ", ".join(repr(k) for k in INTEGRATOR_ORDER if k not in EXPONENTIAL_INTEGRATORS)
-        )
     context = model.diagram.CreateDefaultContext()
     t0 = time.perf_counter()
     newton = static_equilibrium(model, context) if sim.static_equilibrium else 0

@@ -33,7 +33,13 @@ The rules, with ``V`` the speed, ``dt`` the (maximum) time step and ``T`` the du
   profile's length is clipped to it (a note);
 - the radial contact law has its constants (Hertz ``G``, linear ``k1``) and a matrix vehicle's
   stiffness and damping are positive semi-definite;
-- an error-controlled run asks for an accuracy of at most :data:`MAX_ACCURACY`;
+- an error-controlled run asks for an accuracy of at most :data:`MAX_ACCURACY`; the
+  exponential integrator (:data:`~vbi.exponential.EXPONENTIAL_INTEGRATORS`) runs a linear
+  vehicle (a :class:`~vbi.systems.linear_vehicle.LinearVehicleModel`) only;
+- the columns named in ``[sensors]`` are logged by the run (checked here when the kind
+  declares its columns and the bridge's sensors are known without a build, as for the
+  linear kinds and the moving force on simply supported spans, a span line or a modal table;
+  otherwise after the build, said in a note);
 - a fixed-step explicit integrator is stable for every bridge mode: a mode whose amplitude
   the integrator's one-step map (:func:`vbi.integrators.step_amplification`) would multiply by
   more than :data:`MAX_GROWTH` over the run's steps is an error naming the mode, its frequency
@@ -53,12 +59,16 @@ from typing import Any
 import numpy as np
 
 from bridges.library import get_bridge
+from bridges.modal_model import ModalModel
 from vbi import kinds
 from vbi.config import ScenarioError, from_table
+from vbi.diagram import bridge_columns
+from vbi.exponential import EXPONENTIAL_INTEGRATORS
 from vbi.file_checks import check_modal_table, check_profile_csv
-from vbi.integrators import ERROR_CONTROLLED, step_amplification
+from vbi.integrators import ERROR_CONTROLLED, INTEGRATOR_ORDER, step_amplification
 from vbi.scenario import Scenario
 from vbi.scenario_parts import build_modal_model
+from vbi.sensor_effects import check_columns
 from vbi.systems.linear_vehicle import LinearVehicleModel
 from vbi.systems.vehicle_kind import Reach, VehicleKind
 from vehicles.linear_kinds import build_contact_law
@@ -125,6 +135,8 @@ class RunPlan:
         The files opened and checked, each with what was found.
     notes : tuple of str
         Things changed or worth knowing (a clipped wavelength...).
+    columns : tuple of str or None
+        The columns the run logs (``None``: known only once the model is built).
     """
 
     duration_s: float
@@ -144,6 +156,7 @@ class RunPlan:
     model_bytes: int
     files: tuple[str, ...] = ()
     notes: tuple[str, ...] = field(default_factory=tuple)
+    columns: tuple[str, ...] | None = None
 
     def lines(self) -> list[str]:
         """What was checked, one line each (``vbi validate`` prints them)."""
@@ -462,12 +475,66 @@ def _check_accuracy(scenario: Scenario, notes: list[str]) -> bool:
     return False
 
 
-def _check_stability(scenario: Scenario, steps: int) -> None:
+def _analytic_modal(scenario: Scenario, needed: bool) -> ModalModel | None:
+    """The bridge's modal model where it is known without a build or a reduction: simply
+    supported spans and a modal table always, a span line (an eigen-solution, cached on disk)
+    when ``needed``; ``None`` otherwise and for a library line."""
+    kind = scenario.bridge.kind
+    if kind in ("simply_supported", "modal_table") or (kind == "span_line" and needed):
+        return build_modal_model(scenario.bridge, scenario.base_dir)
+    return None
+
+
+def _check_integrator(scenario: Scenario, prepared: Any) -> None:
+    """The exponential integrator needs a linear vehicle (the fused vertical system)."""
+    sim = scenario.simulation
+    if sim.integrator in EXPONENTIAL_INTEGRATORS and not isinstance(prepared, LinearVehicleModel):
+        raise ScenarioError(
+            f"simulation.integrator = {sim.integrator!r} integrates a linear vehicle on a "
+            f"vertical bridge (the linear vehicle kinds); vehicle.kind = "
+            f"{scenario.vehicle.kind!r} needs a Drake integrator: use one of "
+            + ", ".join(repr(k) for k in INTEGRATOR_ORDER if k not in EXPONENTIAL_INTEGRATORS)
+        )
+
+
+def _check_columns(
+    scenario: Scenario,
+    kind: VehicleKind,
+    prepared: Any,
+    modal: ModalModel | None,
+    lateral: bool,
+    notes: list[str],
+) -> tuple[str, ...] | None:
+    """The run's logged columns where they are known before the build, and the ``[sensors]``
+    names checked against them; ``None`` otherwise (checked after the build, a note)."""
+    cfg = scenario.sensors
+    if kind.columns is None or modal is None:
+        if cfg.gain or cfg.delay_s:
+            why = (
+                f"vehicle.kind = {kind.name!r} names its columns from its built plant"
+                if kind.columns is None
+                else f"the sensors of bridge.kind = {scenario.bridge.kind!r} come from its "
+                "reduction"
+            )
+            notes.append(f"the [sensors] columns are checked when the model is built: {why}")
+        return None
+    c = scenario.contact
+    profile = bool(c.wheel_out_of_round or c.wheel_flats) or (
+        "irregularity" in kind.scenario_keys and scenario.irregularity.kind != "none"
+    )
+    strains = list(modal.strain_fibres_m)
+    moments = bool(strains) and modal.flexural_rigidity_Nm2 is not None
+    bridge = bridge_columns(list(modal.sensors_m), strains, moments, lateral)
+    columns = [n for names in bridge.values() for n in names] + kind.columns(prepared, profile)
+    check_columns(cfg, columns)
+    return tuple(columns)
+
+
+def _check_stability(scenario: Scenario, steps: int, model: ModalModel | None) -> None:
     """A fixed explicit step must be stable for the bridge's modes (see the module rules)."""
-    sim, b = scenario.simulation, scenario.bridge
-    if b.kind not in ("simply_supported", "span_line", "modal_table"):
+    sim = scenario.simulation
+    if model is None:
         return
-    model = build_modal_model(b, scenario.base_dir)
     omega, zeta = model.omegas, model.damping_ratios
     growth = step_amplification(sim.integrator, omega, zeta, sim.time_step_s)
     if growth is None:
@@ -555,8 +622,12 @@ def check_runnable(scenario: Scenario) -> RunPlan:
     _check_motion(scenario, bridge, offsets, reach, duration, notes)
     _check_vehicle_model(scenario, prepared)
     fixed = _check_accuracy(scenario, notes)
+    _check_integrator(scenario, prepared)
+    modal = _analytic_modal(
+        scenario, fixed or bool(scenario.sensors.gain or scenario.sensors.delay_s)
+    )
     if fixed:
-        _check_stability(scenario, steps)
+        _check_stability(scenario, steps, modal)
     files = list(bridge.files)
     profile_samples = 0
     if "irregularity" in kind.scenario_keys:
@@ -565,6 +636,7 @@ def check_runnable(scenario: Scenario) -> RunPlan:
     # sizes: states, logged table, model
     n_modes = scenario.bridge.n_modes
     directions = 3 if kind.multibody and scenario.bridge.kind == "library" else 1
+    logged = _check_columns(scenario, kind, prepared, modal, directions > 1, notes)
     dofs = kind.n_dofs(prepared) if kind.n_dofs is not None else None
     # a mode of a 3D deck is one modal coordinate with vertical, lateral and torsion shapes
     n_states = 2 * (dofs or 0) + 2 * n_modes
@@ -621,4 +693,5 @@ def check_runnable(scenario: Scenario) -> RunPlan:
         model_bytes=model_bytes,
         files=tuple(files),
         notes=tuple(notes),
+        columns=logged,
     )

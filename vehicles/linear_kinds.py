@@ -96,12 +96,9 @@ def _unit_suffix(dof: str, kind: str) -> str:
     return {"disp": "rad" if rot else "m", "acc": "rad_per_s2" if rot else "mps2"}[kind]
 
 
-def _contact_positions(port, names: list[str]) -> LoggedPort:
+def _position_columns(names: list[str]) -> list[str]:
     """The contact points' arc lengths [m] and speeds [m/s]."""
-    return LoggedPort(
-        port,
-        [f"contact_{k}_position_m" for k in names] + [f"contact_{k}_speed_mps" for k in names],
-    )
+    return [f"contact_{k}_position_m" for k in names] + [f"contact_{k}_speed_mps" for k in names]
 
 
 # --- moving force -------------------------------------------------------------------------
@@ -171,6 +168,19 @@ def _prepare_loads(params: NoParameters, vehicle) -> AxleLoads:
     return AxleLoads(loads, offsets, vehicle.direction)
 
 
+def _axle_names(axles: AxleLoads) -> list[str]:
+    return [f"axle{k + 1}" for k in range(axles.loads_N.size)]
+
+
+def _moving_force_columns(axles: AxleLoads) -> dict[str, list[str]]:
+    """The logged columns of a moving force, by logged output."""
+    names = _axle_names(axles)
+    return {
+        "contact_position": _position_columns(names),
+        "contact_force": [f"contact_{k}_deck_force_N" for k in names],
+    }
+
+
 def _build_moving_force(builder: DiagramBuilder, setup: VehicleSetup) -> VehicleHandles:
     axles, v_cfg = setup.prepared, setup.vehicle
     # direction -1: start_m is measured from the far end of the bridge (none: s = 0)
@@ -186,13 +196,12 @@ def _build_moving_force(builder: DiagramBuilder, setup: VehicleSetup) -> Vehicle
             far_end_m=far_end,
         ),
     )
-    names = [f"axle{k + 1}" for k in range(axles.loads_N.size)]
+    columns = _moving_force_columns(axles)
     logged = {
-        "contact_position": _contact_positions(vehicle.contact_points_port, names),
-        "contact_force": LoggedPort(
-            vehicle.deck_forces_port, [f"contact_{k}_deck_force_N" for k in names]
-        ),
+        "contact_position": LoggedPort(vehicle.contact_points_port, columns["contact_position"]),
+        "contact_force": LoggedPort(vehicle.deck_forces_port, columns["contact_force"]),
     }
+    names = _axle_names(axles)
     return VehicleHandles(
         vehicle=vehicle,
         contact=None,
@@ -228,6 +237,7 @@ MOVING_FORCE = VehicleKind(
         }
     ),
     n_dofs=lambda axles: 0,
+    columns=lambda axles, profile: _flat(_moving_force_columns(axles)),
 )
 
 
@@ -355,45 +365,57 @@ def _build_linear_composed(
     )
 
 
+def _linear_columns(model: LinearVehicleModel, profile: bool) -> dict[str, list[str]]:
+    """The logged columns of a linear vehicle and its contacts, by logged output (the
+    irregularity under each contact with a ``profile``)."""
+    names = list(model.contact_names)
+    dofs = model.dof_names
+    columns = {
+        "contact_position": _position_columns(names),
+        "vehicle_displacement": [f"vehicle_{d}_{_unit_suffix(d, 'disp')}" for d in dofs],
+        "vehicle_acceleration": [
+            f"vehicle_{d}_acceleration_{_unit_suffix(d, 'acc')}" for d in dofs
+        ],
+        "contact_force": [f"contact_{k}_force_N" for k in names],
+        "contact_deflection": [f"contact_{k}_deflection_m" for k in names],
+        "contact_status": [f"contact_{k}_in_contact" for k in names],
+    }
+    if profile:
+        columns["irregularity"] = [f"contact_{k}_irregularity_m" for k in names]
+    for key, unit in _SENSOR_UNITS.items() if model.sensor_names else ():
+        columns[f"vehicle_sensor_{key}"] = [
+            f"vehicle_sensor_{k}_{key}_{unit}" for k in model.sensor_names
+        ]
+    return columns
+
+
+#: the point sensors' logged quantities and their units
+_SENSOR_UNITS = {"displacement": "m", "velocity": "mps", "acceleration": "mps2"}
+
+
+def _flat(columns: dict[str, list[str]]) -> list[str]:
+    return [c for names in columns.values() for c in names]
+
+
 def _linear_logged(vehicle, contact, model: LinearVehicleModel, profile) -> dict[str, LoggedPort]:
     """The logged outputs of a linear vehicle and its contacts (``vehicle`` and ``contact`` may
     be one fused system: the ports have the same names)."""
-    names = list(model.contact_names)
-    dofs = model.dof_names
-    logged = {
-        "contact_position": _contact_positions(vehicle.contact_points_port, names),
-        "vehicle_displacement": LoggedPort(
-            vehicle.displacements_port, [f"vehicle_{d}_{_unit_suffix(d, 'disp')}" for d in dofs]
-        ),
-        "vehicle_acceleration": LoggedPort(
-            vehicle.accelerations_port,
-            [f"vehicle_{d}_acceleration_{_unit_suffix(d, 'acc')}" for d in dofs],
-        ),
-        "contact_force": LoggedPort(
-            contact.wheel_forces_port, [f"contact_{k}_force_N" for k in names]
-        ),
-        "contact_deflection": LoggedPort(
-            contact.contact_deflections_port, [f"contact_{k}_deflection_m" for k in names]
-        ),
-        "contact_status": LoggedPort(
-            contact.contact_status_port, [f"contact_{k}_in_contact" for k in names]
-        ),
+    ports = {
+        "contact_position": vehicle.contact_points_port,
+        "vehicle_displacement": vehicle.displacements_port,
+        "vehicle_acceleration": vehicle.accelerations_port,
+        "contact_force": contact.wheel_forces_port,
+        "contact_deflection": contact.contact_deflections_port,
+        "contact_status": contact.contact_status_port,
+        "irregularity": getattr(contact, "irregularity_port", None),
+        "vehicle_sensor_displacement": getattr(vehicle, "vehicle_sensor_displacements_port", None),
+        "vehicle_sensor_velocity": getattr(vehicle, "vehicle_sensor_velocities_port", None),
+        "vehicle_sensor_acceleration": getattr(vehicle, "vehicle_sensor_accelerations_port", None),
     }
-    if profile is not None:
-        logged["irregularity"] = LoggedPort(
-            contact.irregularity_port, [f"contact_{k}_irregularity_m" for k in names]
-        )
-    sensors = model.sensor_names
-    if sensors:
-        for key, port, unit in (
-            ("displacement", vehicle.vehicle_sensor_displacements_port, "m"),
-            ("velocity", vehicle.vehicle_sensor_velocities_port, "mps"),
-            ("acceleration", vehicle.vehicle_sensor_accelerations_port, "mps2"),
-        ):
-            logged[f"vehicle_sensor_{key}"] = LoggedPort(
-                port, [f"vehicle_sensor_{k}_{key}_{unit}" for k in sensors]
-            )
-    return logged
+    return {
+        key: LoggedPort(ports[key], names)
+        for key, names in _linear_columns(model, profile is not None).items()
+    }
 
 
 def _linear_summary(data: pd.DataFrame, model: LinearVehicleModel) -> dict[str, float]:
@@ -434,6 +456,7 @@ def linear_kind(
         summary=_linear_summary,
         scenario_keys=LINEAR_KEYS,
         n_dofs=lambda model: model.n_dofs,
+        columns=lambda model, profile: _flat(_linear_columns(model, profile)),
     )
 
 

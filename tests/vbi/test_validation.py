@@ -1,11 +1,14 @@
 """The validation pass (issue 10): what it finds for a good run, where its limits lie, and that
 the Python entry points share it with the command line."""
 
+import json
+import re
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+import vbi.diagram
 import vbi.simulate
 from vbi.cli import main
 from vbi.config import ScenarioError
@@ -157,3 +160,93 @@ def test_a_fixed_explicit_step_is_checked_on_a_modal_table(tmp_path):
     # the eight modes inside the limit run
     assert 2 * np.pi * f9 * (64 / 81) * 1e-3 < np.sqrt(3.0)
     assert check_runnable(sc.replace(**{"bridge.n_modes": 8})).n_modes == 8
+
+
+def _forbid_builds(monkeypatch):
+    """Any build of the coupled model or of a Diagram fails the test."""
+
+    def forbidden(*args, **kwargs):
+        raise AssertionError("a Drake system was built before the check")
+
+    monkeypatch.setattr(vbi.simulate, "build_coupled_model", forbidden)
+    monkeypatch.setattr(vbi.diagram, "DiagramBuilder", forbidden)
+
+
+def test_validate_and_run_refuse_the_same_scenarios_before_any_build(tmp_path, monkeypatch, capsys):
+    # two checks that ran only after the build (issue 22): the exponential integrator on a
+    # kind that is not linear, and a [sensors] column the run does not log
+    _forbid_builds(monkeypatch)
+    cases = {
+        "exponential": (
+            {
+                "simulation": {"integrator": "exponential_rk4"},
+                "vehicle": {"kind": "moving_force", "loads_N": [1e5]},
+            },
+            r"simulation.integrator = 'exponential_rk4' integrates a linear vehicle.*"
+            r"vehicle.kind = 'moving_force' needs a Drake integrator",
+        ),
+        "sensors": (
+            {
+                "simulation": {"integrator": "radau3"},
+                "vehicle": {"kind": "sprung_mass", "speed_kmh": 90.0},
+                "sensors": {"gain": {"bridge_span1_midspan_acceleration": 2.0}},
+            },
+            r"sensors.gain.bridge_span1_midspan_acceleration: unknown column.*similar "
+            r"columns: bridge_span1_midspan_acceleration_mps2",
+        ),
+    }
+    for name, (table, message) in cases.items():
+        table = {"bridge": {"spans_m": [25.0], "n_modes": 5}, **table}
+        with pytest.raises(ScenarioError, match=message):
+            simulate(scenario=scenario_from_dict(table))
+        path = tmp_path / f"{name}.toml"
+        path.write_text(_toml(table))
+        assert main(["validate", str(path)]) != 0
+        err = capsys.readouterr().err
+        assert re.search(message, err), err
+        assert "Traceback" not in err
+
+
+def _toml(table: dict) -> str:
+    lines = []
+    for section, keys in table.items():
+        flat = {k: v for k, v in keys.items() if not isinstance(v, dict)}
+        lines.append(f"[{section}]")
+        lines += [f"{k} = {json.dumps(v)}" for k, v in flat.items()]
+        for k, v in keys.items():
+            if isinstance(v, dict):
+                lines.append(f"[{section}.{k}]")
+                lines += [f"{json.dumps(a)} = {json.dumps(b)}" for a, b in v.items()]
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize(
+    "example, changes",
+    [
+        ("sprung_mass", {"bridge.n_modes": 10}),  # smooth track: no irregularity column
+        ("bogie_us5", {}),  # a PSD profile under two axles
+        ("moving_force", {}),
+        (
+            "bogie_us5",  # a wheel defect gives the irregularity columns on a smooth track
+            {
+                "irregularity.kind": "none",
+                "contact.wheel_out_of_round": [{"wheel": "axle2", "order": 2, "amplitude_m": 1e-4}],
+                "bridge.sensors_m": {"quarter": 6.25},
+            },
+        ),
+    ],
+)
+def test_the_plan_lists_the_columns_the_built_model_logs(example, changes):
+    sc = load_scenario(EXAMPLES / f"{example}.toml").replace(**changes)
+    plan = check_runnable(sc)
+    model = build_coupled_model(sc)
+    assert plan.columns == tuple(c for p in model.logged.values() for c in p.columns)
+
+
+def test_a_multibody_kind_says_its_sensor_columns_wait_for_the_build():
+    sc = load_scenario(EXAMPLES / "sms_straight_empty_40kmh.toml").replace(
+        **{"sensors.gain": {"vehicle_car1_body_z_m": 1.1}}
+    )
+    plan = check_runnable(sc)
+    assert plan.columns is None
+    assert any("checked when the model is built" in n and "sms_train" in n for n in plan.notes)

@@ -18,7 +18,9 @@ A vehicle kind (``vehicle.kind`` in a scenario) is one :class:`VehicleKind` regi
 - ``scenario_keys``: the kind-specific scenario keys it reads (``contact.tyre_model``,
   ``track.segments``...); any other kind-specific key set in a scenario is an error;
 - ``n_dofs`` (optional): its number of degrees of freedom, for the size estimate of the
-  validation pass (:mod:`vbi.validation`) before anything is built.
+  validation pass (:mod:`vbi.validation`) before anything is built;
+- ``columns`` (optional): the names of the columns it logs, for the validation pass's check
+  of the ``[sensors]`` keys before anything is built.
 
 The assembly (:func:`vbi.diagram.build_coupled_model`) creates the modal bridge and joins it
 to the vehicle through one of two interfaces: ``"vertical"`` (one vertical force and vertical
@@ -199,6 +201,11 @@ class VehicleKind:
     n_dofs : callable or None
         ``n_dofs(prepared) -> int``: the vehicle's degrees of freedom, for the size estimate
         of :func:`vbi.validation.check_runnable` (``None``: not known before the build).
+    columns : callable or None
+        ``columns(prepared, profile) -> list of str``: the columns the vehicle and its
+        contacts log (``profile``: the contacts see a track irregularity or wheel defects),
+        the names its ``build`` gives; for the ``[sensors]`` check of
+        :func:`vbi.validation.check_runnable` (``None``: known only from the built plant).
     """
 
     name: str
@@ -212,3 +219,4 @@ class VehicleKind:
     multibody: bool = False
     scenario_keys: frozenset[str] = field(default_factory=frozenset)
     n_dofs: Callable[[Any], int] | None = None
+    columns: Callable[[Any, bool], list[str]] | None = None

@@ -51,6 +51,8 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
             # the coupled Diagram linearized about equilibrium, response PSDs (issue 13)
             "vbi.linearize",
             "vbi.spectrum_files",
+            # the warnings of a finished run (lift-off, deflection)
+            "vbi.run_warnings",
         ),
     ),
     (

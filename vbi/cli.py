@@ -82,6 +82,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     named = {k: v for k, v in result.summary.items() if ":" not in k}
     for k, v in named.items():
         print(f"  {k:45s} {v: .6g}")
+    for warning in result.warnings:  # also with --quiet: the run's numbers are suspect
+        print(f"vbi: warning: {warning}", file=sys.stderr)
     st = result.stats
     print(
         f"  simulated {st['simulated_time_s']:.3g} s in {st['wall_time_s']:.3g} s wall "

@@ -34,12 +34,17 @@ class Result:
         and, per column, ``<column>:max``, ``:min``, ``:peak`` (max |x|), ``:rms``.
     stats : dict
         Wall time, real-time factor, steps and derivative evaluations of the run.
+    warnings : list of str
+        Quantities of the finished run beyond the limits of :mod:`vbi.run_warnings` (a
+        contact lifted off, a bridge deflecting beyond a small-deflection model), one line
+        each; ``summary.json`` records them.
     """
 
     scenario: Scenario
     data: pd.DataFrame
     summary: dict[str, float]
     stats: dict[str, Any] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
 
     def save(
         self,
@@ -87,6 +92,7 @@ class Result:
             "overrides": dict(overrides or {}),
             "vbi_version": info["versions"]["vbi"],
             "summary": self.summary,
+            "warnings": list(self.warnings),
             "run": self.stats,
         }
         _write_json(summary, payload)

@@ -22,6 +22,7 @@ from vbi.equilibrium import StaticEquilibriumError, solve_static_equilibrium, so
 from vbi.exponential import EXPONENTIAL_INTEGRATORS, run_exponential
 from vbi.integrators import ERROR_CONTROLLED, INTEGRATOR_ORDER
 from vbi.results import Result, summarize
+from vbi.run_warnings import run_warnings
 from vbi.scenario import Scenario
 from vbi.sensor_effects import apply_sensor_effects, check_columns
 from vbi.state_info import describe_state
@@ -187,8 +188,8 @@ def simulate(
     }
     if overrides:
         scenario = scenario.replace(**overrides)
-    check_runnable(scenario)  # the whole validation pass before anything is built
-    return _integrate(build_coupled_model(scenario), progress)
+    plan = check_runnable(scenario)  # the whole validation pass before anything is built
+    return _integrate(build_coupled_model(scenario), progress, plan.spans_m)
 
 
 def run(model: CoupledModel, *, progress: Callable[[float], None] | None = None) -> Result:
@@ -196,11 +197,17 @@ def run(model: CoupledModel, *, progress: Callable[[float], None] | None = None)
     with the simulated time [s] after every step (from the step monitor, so the steps are
     those of a run without it). The model's scenario is checked first
     (:func:`vbi.validation.check_runnable`)."""
-    check_runnable(model.scenario)
-    return _integrate(model, progress)
+    plan = check_runnable(model.scenario)
+    return _integrate(model, progress, plan.spans_m)
 
 
-def _integrate(model: CoupledModel, progress: Callable[[float], None] | None) -> Result:
+def _integrate(
+    model: CoupledModel,
+    progress: Callable[[float], None] | None,
+    spans_m: tuple[float, ...] | None = None,
+) -> Result:
+    """Integrate ``model`` and summarize; ``spans_m`` [m] (default: the bridge's whole
+    length) for the deflection warning (:func:`vbi.run_warnings.run_warnings`)."""
     sim = model.scenario.simulation
     # the validation pass checked these columns before the build where it knew them (its
     # RunPlan.columns); a multibody kind's and a library line's are known from the model only
@@ -285,4 +292,11 @@ def _integrate(model: CoupledModel, progress: Callable[[float], None] | None) ->
         "fixed_step": bool(sim.fixed_step or sim.integrator not in ERROR_CONTROLLED),
         "time_step_s": step,
     }
-    return Result(scenario=model.scenario, data=data, summary=summarize(data, model), stats=stats)
+    spans = spans_m if spans_m is not None else (model.modal_model.length_m,)
+    return Result(
+        scenario=model.scenario,
+        data=data,
+        summary=summarize(data, model),
+        stats=stats,
+        warnings=run_warnings(data, spans),
+    )

@@ -27,6 +27,9 @@ The rules, with ``V`` the speed, ``dt`` the (maximum) time step and ``T`` the du
   a run whose front does not reach ``s = 0`` by ``t = T`` (an explicit duration: a run on the
   rigid approach, as for wheel defects) is a note, not an error;
 - bridge sensors (``bridge.sensors_m``) lie on the bridge;
+- the alignment of ``[track] segments`` (3D vehicles) reaches as far as the run on the bridge
+  (to the bridge end, or the vehicle's front at the end of a shorter run): beyond its last
+  segment the track would continue straight, unseen;
 - a measured profile covers ``[start_m - reach.behind_m, start_m + V T + reach.ahead_m]``
   (otherwise the run would pad it with zeros: steps at its ends); a PSD profile has
   ``wavelength_min_m >= 2 spacing_m`` (Nyquist), and ``wavelength_max_m`` above half the
@@ -347,6 +350,29 @@ def _check_motion(
         )
 
 
+def _check_alignment(
+    scenario: Scenario, kind: VehicleKind, bridge: _Bridge, front_m: float
+) -> None:
+    """The ``[track]`` segments of a 3D vehicle cover the run on the bridge (module rules)."""
+    segments = scenario.track.segments
+    if not (kind.needs_alignment and segments):
+        return
+    length = sum(float(seg["length_m"]) for seg in segments)
+    need = min(front_m, bridge.length_m)
+    if length < need - 1e-9:
+        where = (
+            f"the bridge ends at {bridge.length_m:g} m"
+            if need == bridge.length_m
+            else f"the vehicle's front reaches s = {front_m:.6g} m at the end of the run"
+        )
+        raise ScenarioError(
+            f"track.segments: the alignment is {length:g} m long (the sum of its segments' "
+            f"length_m) but the run needs it to s = {need:.6g} m ({where}): beyond its last "
+            "segment the track would continue straight; give segments at least "
+            f"{need:.6g} m long"
+        )
+
+
 def _check_sensors(scenario: Scenario, bridge: _Bridge) -> None:
     for name, s in scenario.bridge.sensors_m.items():
         if not 0.0 <= s <= bridge.length_m:
@@ -620,6 +646,7 @@ def check_runnable(scenario: Scenario) -> RunPlan:
     offsets = _contact_offsets(prepared)
     notes: list[str] = []
     _check_motion(scenario, bridge, offsets, reach, duration, notes)
+    _check_alignment(scenario, kind, bridge, v.start_m + reach.ahead_m + v.speed_mps * duration)
     _check_vehicle_model(scenario, prepared)
     fixed = _check_accuracy(scenario, notes)
     _check_integrator(scenario, prepared)

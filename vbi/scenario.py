@@ -576,8 +576,18 @@ def _check_strain_keys(scenario: Scenario, kind) -> None:
         try:
             with np.load(path, allow_pickle=False) as data:
                 has = "vertical_curvature" in data.files
+                shapes = (
+                    (np.shape(data["vertical_curvature"]), np.shape(data["vertical"]))
+                    if has and "vertical" in data.files
+                    else None
+                )
         except (OSError, ValueError):
-            has = True  # the table's own check reports the file
+            has, shapes = True, None  # the table's own check reports the file
+        if shapes is not None and shapes[0] != shapes[1]:
+            raise ScenarioError(
+                f"bridge.table = {b.table!r}: vertical_curvature has shape {shapes[0]}, not "
+                f"that of vertical {shapes[1]} (stations x modes)"
+            )
         if not has:
             raise ScenarioError(
                 f"bridge.strain_fibre_m = {b.strain_fibre_m!r}: the modal table {b.table!r} "

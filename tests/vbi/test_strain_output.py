@@ -250,7 +250,7 @@ def test_bad_strain_and_span_line_keys(change, match):
 
 
 def test_strain_on_a_table_without_curvatures(tmp_path: Path):
-    model = dataclasses.replace(_ss(4), vertical=_ss(4).vertical)
+    model = _ss(4)
     path = save_modal_table(model, tmp_path / "t.npz", s_grid_m=np.linspace(0, L, 41))
     with np.load(path) as data:
         arrays = {k: data[k] for k in data.files if k != "vertical_curvature"}
@@ -258,6 +258,10 @@ def test_strain_on_a_table_without_curvatures(tmp_path: Path):
     table = _scenario(kind="modal_table", table="bare.npz", sensors_m={"g": 2.0}, n_modes=4)
     table["bridge"]["strain_fibre_m"] = {"g": -0.3}
     with pytest.raises(ScenarioError, match="has no array 'vertical_curvature'"):
+        scenario_from_dict(table, base_dir=tmp_path)
+    np.savez(tmp_path / "bad.npz", **arrays, vertical_curvature=np.zeros((3, 4)))
+    table["bridge"]["table"] = "bad.npz"
+    with pytest.raises(ScenarioError, match=r"vertical_curvature has shape \(3, 4\), not"):
         scenario_from_dict(table, base_dir=tmp_path)
 
 

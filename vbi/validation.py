@@ -574,6 +574,7 @@ def check_runnable(scenario: Scenario) -> RunPlan:
     # against the 73 and 475 of their built models
     n_contacts = (dofs or 0) // 2 if offsets[0] is None else offsets[0].size
     columns = n_sensors * (3 + 2 * (directions > 1)) + 3 * (dofs or 0) + 6 * n_contacts
+    columns += 2 * len(scenario.bridge.strain_fibre_m)  # strain and moment
     log_bytes = samples * columns * 8
     if log_bytes > MAX_BYTES:
         raise ScenarioError(

@@ -304,10 +304,12 @@ def _cmd_loop(args: argparse.Namespace) -> int:
     # lazy: the subcommands import drake and the package on demand (fast --help, psd)
     from vbi.loop.dataset import load_dataset
     from vbi.loop.driver import run_loop
+    from vbi.loop.predict import predict
     from vbi.loop.report import write_report
     from vbi.run_folder import RunFolder
 
     dataset = load_dataset(args.dataset)  # every mistake in the dataset before a simulation
+    other = load_dataset(args.predict) if args.predict else None
     out = Path(args.out) if args.out else Path("vbi_out") / f"loop_{dataset.name}"
     folder = RunFolder(out, overwrite=args.overwrite)
     folder.open()
@@ -315,6 +317,10 @@ def _cmd_loop(args: argparse.Namespace) -> int:
     try:
         report = run_loop(dataset, workers=args.workers, max_effects=args.max_effects, log=say)
         files = write_report(report, folder.path)
+        prediction = None
+        if other is not None:
+            prediction = predict(report, other, workers=args.workers, log=say)
+            files.update(prediction.write(folder.path))
         names = {k: Path(p).relative_to(folder.path) for k, p in files.items()}
         final = folder.commit()
     except BaseException:
@@ -326,6 +332,9 @@ def _cmd_loop(args: argparse.Namespace) -> int:
         print(f"  added {e.candidate.label}: {e.parameters}")
     for u in report.unexplained:
         print(f"  unexplained: {u}")
+    if prediction is not None:
+        d, u = prediction.declared["all"]["all"], prediction.updated["all"]["all"]
+        print(f"  prediction on {prediction.dataset.name}: error declared {d:.4g}, updated {u:.4g}")
     for k, name in names.items():
         print(f"  wrote {k}: {final / name}")
     return 0
@@ -457,6 +466,12 @@ def build_parser() -> argparse.ArgumentParser:
     loop.add_argument("--max-effects", type=int, default=2, help="effects added at most")
     loop.add_argument("--overwrite", action="store_true", help="replace an existing --out folder")
     loop.add_argument("--quiet", action="store_true", help="no progress lines")
+    loop.add_argument(
+        "--predict",
+        metavar="OTHER",
+        help="another dataset: apply the updated model to its passages (only their per-passage "
+        "nuisance parameters fitted) and report its error beside the declared model's",
+    )
     loop.set_defaults(func=_cmd_loop)
     bc = sub.add_parser(
         "backcalc",

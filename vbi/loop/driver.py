@@ -467,6 +467,8 @@ def _try(
         return Rejected(c.label, f"e_all falls by {e0 - e1:.3g} only (< {min_improvement:g})", gain)
     ent = layout(c, n)
     nulls = [(i, p) for i, (p, own) in enumerate(ent) if p.null is not None and own is None]
+    if not nulls:  # only per-passage parameters (axle loads): one passage away from its null
+        nulls = [(i, p) for i, (p, _) in enumerate(ent) if p.null is not None]
     if nulls and not any(abs(res.x[i] - p.null) > 2.0 * res.std[i] for i, p in nulls):
         names = ", ".join(
             f"{p.name} = {res.x[i]:.4g} +- {res.std[i]:.2g} (null {p.null:g})" for i, p in nulls
@@ -482,6 +484,22 @@ def _try(
             gain,
         )
     held_channels = effect_holdout(obj, c, passages, res)
+    if held_channels:
+        # per-passage parameters: the channels scored with them fitted on the others
+        now = {r.passage: r for r in current.residuals}
+        pairs = [
+            (now[p].channels[ch].error_sq(form), v["held_out"] ** 2)
+            for p, row in held_channels.items()
+            for ch, v in row.items()
+        ]
+        pairs = [(a, b) for a, b in pairs if math.isfinite(a) and math.isfinite(b)]
+        if pairs and sum(a for a, _ in pairs) <= sum(b for _, b in pairs):
+            return Rejected(
+                c.label,
+                "held-out channels do not improve (leave-one-channel-out e^2 "
+                + f"{sum(b for _, b in pairs):.3g} against {sum(a for a, _ in pairs):.3g})",
+                gain,
+            )
     values = expand(c, res.x, n)
     base_scenarios = [obj.sim.scenario_for(Job(p)) for p in range(n)]
     overrides = [c.overrides(values[p], base_scenarios[p]) for p in range(n)]

@@ -18,8 +18,15 @@ irregularity_level         irregularity.scale                            ratio o
 suspension_change          vehicle.parameters.stiffness/damping_factor   (ranked by the fit)
 bridge_properties          bridge.stiffness_factor, mass_factor, zeta    (factors: 5 starts)
 vehicle_mass               vehicle.parameters.body_mass_factor           (ranked by the fit)
+axle_loads                 vehicle.loads_N (moving forces), per passage  (ranked by the fit)
 sensor                     sensors.gain, sensors.delay_s                 ratio on one channel
 =========================  ===========================================  ======================
+
+The sensor's gain is a factor on any declared gain (``[sensors] gain``) and its delay adds to
+any declared delay: the fitted values never replace what the user declared. The axle loads of
+a moving-force train are scaled by one factor per passage (real trains carry passengers and
+fuel; the declared loads are nominal), tested by leaving a channel out
+(:mod:`vbi.loop.holdout`).
 """
 
 from __future__ import annotations
@@ -49,6 +56,7 @@ EFFECTS = (
     "suspension_change",
     "bridge_properties",
     "vehicle_mass",
+    "axle_loads",
     "sensor",
 )
 
@@ -255,6 +263,15 @@ def candidates(
                 lambda v, sc: _merge_parameters(sc, {"body_mass_factor": v["factor"]}),
             )
         )
+    if scenario.vehicle.kind == "moving_force" and scenario.vehicle.loads_N:
+        out.append(
+            Candidate(
+                "axle_loads",
+                "passage",
+                (Parameter("factor", 0.5, 2.0, 1.0, null=1.0, per_passage=True),),
+                lambda v, sc: {"vehicle.loads_N": [v["factor"] * f for f in sc.vehicle.loads_N]},
+            )
+        )
     for what, lo, hi in (("stiffness", 0.3, 3.0), ("mass", 0.3, 3.0)):
         out.append(
             Candidate(
@@ -289,18 +306,23 @@ def candidates(
                     Parameter("gain", 0.2, 5.0, 1.0, null=1.0),
                     Parameter("delay_s", -0.05, 0.05, 0.0, null=0.0),
                 ),
-                lambda v, sc, col=col: {
-                    "sensors.gain": {**_existing(_sensors(sc), "gain", {}), col: v["gain"]},
-                    "sensors.delay_s": {
-                        **_existing(_sensors(sc), "delay_s", {}),
-                        col: v["delay_s"],
-                    },
-                },
+                lambda v, sc, col=col: _sensor_overrides(sc, col, v["gain"], v["delay_s"]),
                 prior=prior,
                 why="flat spectral ratio on this channel only" if prior else "",
             )
         )
     return sorted(out, key=lambda c: -c.prior)
+
+
+def _sensor_overrides(sc: Scenario, col: str, gain: float, delay_s: float) -> dict[str, Any]:
+    """``[sensors]`` of column ``col``: the declared gain times ``gain``, the declared delay
+    plus ``delay_s`` (a fitted sensor effect never replaces a declared one)."""
+    gains = _existing(_sensors(sc), "gain", {})
+    delays = _existing(_sensors(sc), "delay_s", {})
+    return {
+        "sensors.gain": {**gains, col: float(gains.get(col, 1.0)) * gain},
+        "sensors.delay_s": {**delays, col: float(delays.get(col, 0.0)) + delay_s},
+    }
 
 
 def _sensors(scenario: Scenario) -> Any:

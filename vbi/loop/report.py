@@ -85,6 +85,40 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
+def _registration_and_holdouts(report: LoopReport) -> list[str]:
+    """Sections: the registered shifts, the leave-one-channel-out errors."""
+    out: list[str] = []
+    if report.time_shift_s:
+        out += [
+            "",
+            "## Time registration",
+            "",
+            f"Arrival-time shift of the model against each record (|shift| <= "
+            f"{report.time_shift_max_s:g} s), fitted first: "
+            + ", ".join(f"{p} {v:+.5f} s" for p, v in report.time_shift_s.items())
+            + ".",
+        ]
+    held = report.held_out()
+    tables = [("time shift", held["time_shift"])]
+    tables += [(f"`{e['effect']}` per-passage parameters", e["channels"]) for e in held["effects"]]
+    tables = [(name, t) for name, t in tables if t]
+    if tables:
+        out += [
+            "",
+            "## Leave one channel out",
+            "",
+            "Parameters fitted per passage, fitted on the passage's other channels and scored "
+            "on the channel left out (error of that channel).",
+        ]
+    for name, table in tables:
+        out += ["", f"{name}:", "", "| passage | channel | fitted on all | held out |"]
+        out.append("|---|---|---|---|")
+        for p, row in table.items():
+            for ch, v in row.items():
+                out.append(f"| {p} | {ch} | {v['fitted_on_all']:.4g} | {v['held_out']:.4g} |")
+    return out
+
+
 def markdown(report: LoopReport, figures: dict[str, str]) -> str:
     """The text of ``report.md``."""
     ds = report.dataset
@@ -110,6 +144,7 @@ def markdown(report: LoopReport, figures: dict[str, str]) -> str:
             out.append(f"| {p} | {ch} | {e:.4g} | {after.get(ch, float('nan')):.4g} |")
     for ch, e in report.error_before.items():
         out.append(f"| all | {ch} | {e:.4g} | {report.error_after.get(ch, float('nan')):.4g} |")
+    out += _registration_and_holdouts(report)
     out += ["", "## Effects added", ""]
     if not report.effects:
         out.append("None.")

@@ -326,3 +326,87 @@ def sms_dataset(
         name=Path(root).name,
         files=files,
     )
+
+
+#: channels of :func:`shifted_moving_force_dataset`: displacements at the quarter points and
+#: mid-span with noise 2e-5 m (2 % of the 1 mm peaks)
+MOVING_FORCE_CHANNELS = (
+    ("ua", "bridge_a_displacement_m", 2e-5),
+    ("ub", "bridge_b_displacement_m", 2e-5),
+    ("uc", "bridge_c_displacement_m", 2e-5),
+)
+
+
+def moving_force_scenario(
+    *, sensors_gain: Mapping[str, float] | None = None, rate_hz: float = 1024.0
+) -> dict[str, Any]:
+    """A declared model of field-like datasets: four moving axle forces (two bogies 15 m
+    apart, 100 and 150 kN axles) at 72 km/h from 10 m before a 20 m simply supported steel
+    beam (I = 0.05 m^4, 8000 kg/m, 8 modes, 2 % damping), sensors at the quarter points and
+    mid-span, Radau IIA at ``1 / rate_hz`` logged at ``rate_hz`` for 3 s; optional
+    ``[sensors] gain``."""
+    sc: dict[str, Any] = {
+        "name": "moving_force_synthetic",
+        "simulation": {
+            "integrator": "radau3",
+            "fixed_step": True,
+            "time_step_s": 1.0 / rate_hz,
+            "output_rate_hz": rate_hz,
+            "duration_s": 3.0,
+        },
+        "bridge": {
+            "kind": "simply_supported",
+            "spans_m": [20.0],
+            "youngs_modulus_Pa": 2.1e11,
+            "second_moment_m4": 0.05,
+            "mass_per_length_kg_per_m": 8000.0,
+            "n_modes": 8,
+            "damping_ratio": 0.02,
+            "sensors_m": {"a": 5.0, "b": 10.0, "c": 15.0},
+        },
+        "vehicle": {
+            "kind": "moving_force",
+            "speed_kmh": 72.0,
+            "start_m": -10.0,
+            "loads_N": [1.0e5, 1.0e5, 1.5e5, 1.5e5],
+            "offsets_m": [0.0, 2.5, 15.0, 17.5],
+        },
+        "irregularity": {"kind": "none"},
+    }
+    if sensors_gain:
+        sc["sensors"] = {"gain": dict(sensors_gain)}
+    return sc
+
+
+def shifted_moving_force_dataset(
+    root: str | Path,
+    shifts_s: Sequence[float],
+    *,
+    speeds_kmh: Sequence[float] = (72.0, 72.0),
+    seed: int = 0,
+    truth: Mapping[str, Any] | None = None,
+    scenario: Mapping[str, Any] | None = None,
+    per_passage: Sequence[Mapping[str, Any]] | None = None,
+) -> Path:
+    """A dataset of :func:`moving_force_scenario` whose records are cut by hand: in passage
+    ``i`` the train arrives ``shifts_s[i]`` [s] later than the declared model says (simulated
+    from ``start_m - v shift``, declared at ``start_m``), with the ``truth`` effects,
+    ``per_passage`` truth overrides and the noise of :data:`MOVING_FORCE_CHANNELS`."""
+    declared = dict(scenario or moving_force_scenario())
+    start = float(declared["vehicle"]["start_m"])
+    passages = [{"vehicle.speed_kmh": float(v)} for v in speeds_kmh]
+    per = [
+        {"vehicle.start_m": start - v / 3.6 * s, **extra}
+        for v, s, extra in zip(
+            speeds_kmh, shifts_s, per_passage or [{}] * len(passages), strict=True
+        )
+    ]
+    return make_dataset(
+        root,
+        scenario=declared,
+        passages=passages,
+        channels=MOVING_FORCE_CHANNELS,
+        truth=truth,
+        truth_per_passage=per,
+        seed=seed,
+    )

@@ -15,70 +15,11 @@ from vbi.loop.band import LOWPASS_ORDER, lowpass, noise_levels
 from vbi.loop.dataset import Channel, DatasetError, load_dataset, write_dataset
 from vbi.loop.driver import run_loop
 from vbi.loop.registration import model_on_times, register
-from vbi.loop.synthetic import make_dataset
+from vbi.loop.synthetic import MOVING_FORCE_CHANNELS
+from vbi.loop.synthetic import shifted_moving_force_dataset as shifted_dataset
 
 FS = 1024.0
-SPEED = 72.0  # km/h: 20 m/s
-START = -10.0
-
-
-def moving_force_scenario(*, sensors_gain: dict | None = None) -> dict:
-    """Four moving axle forces (two bogies 15 m apart) on a 20 m simply supported steel beam
-    (8 modes, 2 % damping), sensors at the quarter points and mid-span, logged at 1024 Hz."""
-    sc = {
-        "name": "mf_registration",
-        "simulation": {
-            "integrator": "radau3",
-            "fixed_step": True,
-            "time_step_s": 1.0 / FS,
-            "output_rate_hz": FS,
-            "duration_s": 3.0,
-        },
-        "bridge": {
-            "kind": "simply_supported",
-            "spans_m": [20.0],
-            "youngs_modulus_Pa": 2.1e11,
-            "second_moment_m4": 0.05,
-            "mass_per_length_kg_per_m": 8000.0,
-            "n_modes": 8,
-            "damping_ratio": 0.02,
-            "sensors_m": {"a": 5.0, "b": 10.0, "c": 15.0},
-        },
-        "vehicle": {
-            "kind": "moving_force",
-            "speed_kmh": SPEED,
-            "start_m": START,
-            "loads_N": [1.0e5, 1.0e5, 1.5e5, 1.5e5],
-            "offsets_m": [0.0, 2.5, 15.0, 17.5],
-        },
-        "irregularity": {"kind": "none"},
-    }
-    if sensors_gain:
-        sc["sensors"] = {"gain": sensors_gain}
-    return sc
-
-
-CHANNELS = [
-    ("ua", "bridge_a_displacement_m", 2e-5),
-    ("ub", "bridge_b_displacement_m", 2e-5),
-    ("uc", "bridge_c_displacement_m", 2e-5),
-]
-
-
-def shifted_dataset(root, shifts, *, speeds=(SPEED,) * 2, seed=0, truth=None, sc=None):
-    """Passages whose records start ``shifts`` [s] early (the train arrives later by the
-    shift): simulated from ``start_m - v shift``, declared at ``start_m``."""
-    passages = [{"vehicle.speed_kmh": v} for v in speeds]
-    per = [{"vehicle.start_m": START - v / 3.6 * s} for v, s in zip(speeds, shifts, strict=True)]
-    return make_dataset(
-        root,
-        scenario=sc or moving_force_scenario(),
-        passages=passages,
-        channels=CHANNELS,
-        truth=truth,
-        truth_per_passage=per,
-        seed=seed,
-    )
+CHANNELS = MOVING_FORCE_CHANNELS
 
 
 # ------------------------------------------------------------------ the low-pass

@@ -37,6 +37,7 @@ import numpy as np
 import pandas as pd
 
 from vbi.loop.band import band_limit, lowpass
+from vbi.loop.character import describe
 from vbi.loop.dataset import Dataset, load_dataset
 from vbi.loop.effects import Candidate, candidates, expand, layout, vehicle_model
 from vbi.loop.fit import Evaluation, FitResult, Objective, fit, screen
@@ -100,6 +101,8 @@ class LoopReport:
     time_shift_max_s: float = 0.0
     #: the shift's leave-one-channel-out (:func:`vbi.loop.holdout.shift_holdout`)
     shift_held_out: dict[str, Any] = field(default_factory=dict)
+    #: unexplained: the residual's character per passage (:func:`vbi.loop.character.describe`)
+    character: dict[str, Any] = field(default_factory=dict)
 
     def held_out(self) -> dict[str, Any]:
         """Both hold-outs: leave-one-passage-out gains of each effect's shared parameters,
@@ -145,6 +148,7 @@ class LoopReport:
             "time_shift_s": self.time_shift_s,
             "time_shift_max_s": self.time_shift_max_s,
             "held_out": self.held_out(),
+            "character": self.character,
         }
 
 
@@ -409,6 +413,13 @@ def run_loop(
             if verdict != "unexplained"
             else _remaining(current.residuals, _speeds(ds, sim), radius, form, ok)
         )
+        character = {}
+        if verdict == "unexplained" and form == "time":
+            for p, r in zip(passages, current.residuals, strict=True):
+                sc_p = sim.scenario_for(Job(p))
+                character[r.passage] = describe(
+                    r, sc_p, vehicle_model(sc_p), ds.model_columns, obj.shift_s[p], obj.noise
+                )
         note(f"verdict: {verdict}")
         return LoopReport(
             dataset=ds,
@@ -433,6 +444,7 @@ def run_loop(
             time_shift_s={ds.passages[p].name: obj.shift_s[p] for p in passages},
             time_shift_max_s=obj.shift_bound_s,
             shift_held_out=shift_holdout(obj, current, passages),
+            character=character,
         )
     finally:
         sim.close()

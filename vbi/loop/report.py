@@ -119,6 +119,43 @@ def _registration_and_holdouts(report: LoopReport) -> list[str]:
     return out
 
 
+def _character(report: LoopReport) -> list[str]:
+    """Where the residual sits, and the combinations beam bending forbids."""
+    out: list[str] = []
+    for p, ch in report.character.items():
+        out += ["", f"{p}: where the residual sits (0.25 s window of largest residual energy)", ""]
+        for c, w in ch["where"].items():
+            axles = w.get("axles_on_bridge_m")
+            out.append(
+                f"- {c}: t = {w['worst_time_s']:.3f} s (RMS {w['worst_rms']:.3g}), residual "
+                f"peak {w['residual_peak_hz']:.3g} Hz"
+                + (f", axles on the bridge at {axles} m" if axles is not None else "")
+                + (
+                    f", {100 * w['fraction_off_bridge']:.1f} % of the residual energy with no "
+                    "axle on the bridge"
+                    if "fraction_off_bridge" in w
+                    else ""
+                )
+            )
+        for b in ch.get("bending", []):
+            m, s = b["measured"], b["model"]
+            out.append(
+                f"- beam bending forbids (no axle between {b['gauges_m'][0]:g} and "
+                f"{b['gauges_m'][2]:g} m, {m['linear_samples']} samples): the channels "
+                f"{', '.join(b['channels'])} off their straight line by RMS "
+                f"{m['linear_rms']:.3g} measured, {s['linear_rms']:.3g} model (noise "
+                f"{b.get('noise_rms', float('nan')):.3g}; middle gauge RMS "
+                f"{m['linear_ref_rms']:.3g})"
+            )
+            if "unloaded_rms" in m:
+                out.append(
+                    f"- independent simply supported spans forbid strain with no axle on the "
+                    f"span ({m['unloaded_samples']} samples): RMS {m['unloaded_rms']:.3g} "
+                    f"measured, {s['unloaded_rms']:.3g} model"
+                )
+    return out
+
+
 def markdown(report: LoopReport, figures: dict[str, str]) -> str:
     """The text of ``report.md``."""
     ds = report.dataset
@@ -180,6 +217,7 @@ def markdown(report: LoopReport, figures: dict[str, str]) -> str:
         out += ["", "## Unexplained", ""]
         for u in report.unexplained:
             out.append("- " + ", ".join(f"{k}: {_fmt(v)}" for k, v in u.items()))
+        out += _character(report)
     out += ["", "## Figures", ""]
     for title, f in figures.items():
         out.append(f"![{title}]({f})")

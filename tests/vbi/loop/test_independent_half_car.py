@@ -1,0 +1,211 @@
+"""The independently written half car of ``independent_half_car.py`` checked against physics.
+
+The module makes measured-style datasets for the loop's tests (issue 21) from its own numpy /
+scipy model; these tests pin that model to closed forms (beam frequencies, Fryba's moving
+force, the static influence line, the declared matrices' eigenvalues, the PSD of its profile
+generator, the observed order of its integrator) and, in the one place where the package is
+imported, to the package's own run of the declared scenario it writes.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+
+import independent_half_car as ihc
+import numpy as np
+import pytest
+from scipy import integrate, signal, stats
+
+# the beam of every dataset: L = 25 m, EI = 2e10 N m^2, mu = 6000 kg/m
+L, EI, MU = 25.0, 2.0e10, 6000.0
+
+
+def _omega_closed_form(n: int) -> float:
+    """Fryba 1999 eq. 1.13: omega_n = (n pi / L)^2 sqrt(EI / mu) [rad/s]."""
+    return (n * math.pi / L) ** 2 * math.sqrt(EI / MU)
+
+
+def test_fra_psd_is_the_catalogue_key_it_declares():
+    # the declared scenario names vbi's catalogue PSD; the model's own formula must be it
+    from vbi.track.psd import psd
+
+    omega = np.geomspace(2 * np.pi / 40.0, 2 * np.pi / 1.0, 50)
+    ref = psd(ihc.PSD_KEY, omega)
+    np.testing.assert_allclose(ihc.fra_psd(omega), ref, rtol=1e-13)  # measured 0 (same formula)
+
+
+@pytest.mark.parametrize("mode", [1, 3])
+def test_beam_free_vibration_follows_closed_form_frequency_and_damping(mode):
+    # Bridge alone (the vehicle 1 km before it): released from q_n = 1 mm in mode n, the
+    # mid-span displacement is sin(n pi / 2) q_n(t) with the damped free response
+    # q = q0 e^(-zeta w t) (cos w_d t + zeta / sqrt(1 - zeta^2) sin w_d t), w_d = w sqrt(1 -
+    # zeta^2), w from Fryba eq. 1.13 (4.588 Hz for n = 1, 41.29 Hz for n = 3).
+    beam = ihc.Beam(n_modes=4, damping_ratio=0.02)
+    sys = ihc.CoupledModel(ihc.HalfCar(), beam, None, 10.0, -1000.0)
+    y0 = np.zeros(sys.n_states)
+    y0[4 + mode - 1] = 1e-3
+    p = ihc.simulate_passage(
+        speed_mps=10.0, start_m=-1000.0, duration_s=2.0, profile=None, beam=beam, initial_state=y0
+    )
+    w, z = _omega_closed_form(mode), 0.02
+    wd = w * math.sqrt(1 - z * z)
+    t = p.time_s
+    ref = math.sin(mode * math.pi / 2) * 1e-3 * np.exp(-z * w * t)
+    ref = ref * (np.cos(wd * t) + z / math.sqrt(1 - z * z) * np.sin(wd * t))
+    err = np.abs(p.channels["bridge_midspan_uz_m"] - ref).max() / 1e-3
+    # measured 6.6e-9 (mode 1) and 4.3e-5 (mode 3, RK4 at w h = 0.13)
+    assert err < (2e-8 if mode == 1 else 1.3e-4), err
+
+
+def test_moving_force_against_fryba_series():
+    # Undamped beam under a constant force P moving at v from rest: each mode obeys
+    # (mu L / 2)(q'' + w_n^2 q) = -P sin(W_n t), W_n = n pi v / L, so q_n = -(2 P / (mu L))
+    # (sin W_n t - (W_n / w_n) sin w_n t) / (w_n^2 - W_n^2) while the force is on the span
+    # (Fryba 1999, eqs 1.26-1.30); mid-span w = sum_n sin(n pi / 2) q_n, same modes as the model.
+    beam = ihc.Beam(n_modes=6, damping_ratio=0.0)
+    force, v = 1.0e5, 20.0
+    t = np.arange(0.0, L / v, 1.0 / 200.0)
+    got = ihc.moving_force_midspan(beam, force_N=force, speed_mps=v, time_s=t)
+    ref = np.zeros_like(t)
+    for n in range(1, 7):
+        wn, big_w = _omega_closed_form(n), n * math.pi * v / L
+        qn = -(2 * force / (MU * L)) * (np.sin(big_w * t) - big_w / wn * np.sin(wn * t))
+        ref += math.sin(n * math.pi / 2) * qn / (wn**2 - big_w**2)
+    err = np.abs(got - ref).max() / np.abs(ref).max()
+    assert err < 1e-5, err  # measured 3.1e-6 (RK4, h = 0.5 ms: h w_6 = 0.52)
+
+
+def test_slow_moving_force_follows_static_influence_line():
+    # Quasi-static limit: at v = 0.5 m/s (speed parameter alpha = v / (2 f1 L) = 0.0022) the
+    # mid-span deflection under a force P at a is the static influence line
+    # w = -P a (3 L^2 - 4 a^2) / (48 EI) for a <= L / 2, symmetric (beam tables, e.g. Roark's
+    # Formulas for Stress and Strain, table 8.1 case 1e), with 2 % modal damping.
+    beam = ihc.Beam(n_modes=10, damping_ratio=0.02)
+    force, v = 112815.0, 0.5
+    t = np.arange(0.0, L / v, 1.0 / 20.0)
+    got = ihc.moving_force_midspan(beam, force_N=force, speed_mps=v, time_s=t, steps_per_sample=100)
+    a = np.minimum(v * t, L - v * t)
+    ref = -force * a * (3 * L**2 - 4 * a**2) / (48 * EI)
+    err = np.abs(got - ref).max() / (force * L**3 / (48 * EI))
+    # measured 1.6e-3: the dynamic part, 0.75 alpha (0.72e-3 at 0.25 m/s, 3.2e-3 at 1 m/s)
+    assert err < 5e-3, err
+
+
+def _declared(tmp_path):
+    made = ihc.make_dataset(tmp_path / "clean", speeds=(18.0,), seed=3)
+    with open(made.folder / "scenario.toml", "rb") as f:
+        return made, tomllib.load(f)
+
+
+def test_half_car_frequencies_are_those_of_the_declared_matrices(tmp_path):
+    # The model's equations (per body, module docstring) linearized on a rigid track (vehicle
+    # far before the bridge) against the declared M, C, K of scenario.toml plus the contact
+    # springs and dampers on the axles: the damped eigenvalues of
+    # [[0, I], [-M^-1 (K + Kc), -M^-1 (C + Cc)]] (4 complex pairs: bounce and pitch near 1 Hz,
+    # the axles near 7.9 Hz).
+    _, sc = _declared(tmp_path)
+    par, con = sc["vehicle"]["parameters"], sc["contact"]
+    m, c, k = (np.array(par[key], float) for key in ("mass", "damping", "stiffness"))
+    tmap = np.array(par["contact_map"], float)
+    k = k + con["stiffness_N_per_m"] * tmap.T @ tmap
+    c = c + con["damping_Ns_per_m"] * tmap.T @ tmap
+    a_ref = np.block(
+        [[np.zeros((4, 4)), np.eye(4)], [-np.linalg.solve(m, k), -np.linalg.solve(m, c)]]
+    )
+    ref = np.sort_complex(np.linalg.eigvals(a_ref))
+
+    sys = ihc.CoupledModel(ihc.HalfCar(), ihc.Beam(n_modes=4), None, 10.0, -1000.0)
+    n = sys.n_states // 2
+    cols = [sys.evaluate(np.zeros(1), e[:, None])[0][:, 0] for e in np.eye(2 * n)]
+    acc = np.array(cols).T  # (n, 2n): linear, no constant term without a profile
+    vehicle = np.r_[0:4, n : n + 4]
+    a_mod = np.vstack([np.eye(2 * n)[n:][:4], acc[:4]])[:, vehicle]
+    got = np.sort_complex(np.linalg.eigvals(a_mod))
+    np.testing.assert_allclose(got, ref, rtol=1e-12)  # measured 2e-15
+    f_hz = np.unique(np.round(np.abs(ref.imag) / (2 * np.pi), 3))
+    assert f_hz.min() > 0.8 and f_hz.max() < 8.0, f_hz
+
+
+def test_profile_psd_matches_its_target_within_the_chi_square_band():
+    # One period of the spectral-representation sample (2 pi / dOmega = 627 m at 600 cells over
+    # 1-40 m wavelengths), Welch with 51.2 m Hann segments, 50 % overlap: each ordinate is
+    # S chi^2_nu / nu with nu = 2 K / (1 + 2 rho^2), rho = 0.167 the Hann overlap correlation
+    # (Percival and Walden 1993, sec. 6.17); S(Omega) dOmega = G(n) dn, G in m^2/(cycle/m).
+    prof = ihc.spectral_profile(np.random.default_rng(11))
+    d_omega = prof.omega[1] - prof.omega[0]
+    ds = 0.05
+    s = np.arange(0.0, 2 * np.pi / d_omega, ds)
+    z = prof(s)[0]
+    f, g = signal.welch(z, fs=1 / ds, window="hann", nperseg=1024, noverlap=512, detrend=False)
+    omega, est = 2 * np.pi * f, g / (2 * np.pi)
+    res = 2 * np.pi / (1024 * ds)  # one Welch bin [rad/m]
+    inside = (omega > prof.omega[0] + 2 * res) & (omega < prof.omega[-1] - 2 * res)
+    ratio = est[inside] / ihc.fra_psd(omega[inside])
+    k_seg = (s.size - 512) // 512
+    nu = 2 * k_seg / (1 + 2 * 0.167**2)
+    lo, hi = stats.chi2.ppf([0.0005, 0.9995], nu) / nu
+    # measured: ratios 0.869 to 1.189 over 46 bins against the band [0.44, 1.86] (nu = 43.6)
+    assert np.all((ratio > lo) & (ratio < hi)), (ratio.min(), ratio.max(), lo, hi)
+    # the band mean of log-ratios, measured 0.005, within 3 sigma = 3 sqrt(2 / nu / bins) = 0.095
+    assert abs(np.mean(np.log(ratio))) < 3 * math.sqrt(2 / nu / ratio.size)
+    # variance of one period = sum A_k^2 / 2 = midpoint rule of int S dOmega over the band
+    var_ref = integrate.quad(ihc.fra_psd, prof.omega[0] - d_omega / 2, prof.omega[-1] + d_omega / 2)
+    assert abs(z.var() / var_ref[0] - 1) < 4.5e-3, z.var() / var_ref[0]  # measured -1.5e-3
+
+
+def test_integrator_converges_at_fourth_order():
+    # Successive step halvings of a full passage (profile, both wheels crossing the span):
+    # with the span entries and exits on the grid the differences fall by 2^4.
+    prof = ihc.spectral_profile(np.random.default_rng(1), ramp_start_m=-12.0)
+    kw = dict(speed_mps=15.0, start_m=-12.0, duration_s=2.6, profile=prof)
+    runs = [ihc.simulate_passage(**kw, steps_per_sample=sps) for sps in (4, 8, 16)]
+    ch = "bridge_midspan_az_mps2"
+    d1 = np.abs(runs[0].channels[ch] - runs[1].channels[ch]).max()
+    d2 = np.abs(runs[1].channels[ch] - runs[2].channels[ch]).max()
+    order = math.log2(d1 / d2)
+    assert order > 3.5, order  # measured 3.91 (differences 1.7e-3 and 1.2e-4 m/s^2)
+
+
+def test_lost_contact_is_an_error():
+    # 40 times the FRA class 5 profile lifts the wheels: the model has no lift-off and says so
+    big = ihc.spectral_profile(np.random.default_rng(1), ramp_start_m=-12.0)
+    big = ihc.Irregularity(big.omega, big.amplitude, big.phase, -12.0, 5.0, 40.0)
+    with pytest.raises(RuntimeError, match="lost contact"):
+        ihc.simulate_passage(speed_mps=18.0, start_m=-12.0, duration_s=2.0, profile=big)
+
+
+def test_declared_scenario_is_read_and_agrees_with_the_clean_truth(tmp_path):
+    # The one place the package runs: its dataset reader and scenario validation accept the
+    # folder, and its run of the declared scenario (RK3 at 1 ms, linear profile interpolation
+    # at 1 cm) reproduces the clean truth (RK4 at 0.5 ms, analytic profile) channel by channel.
+    from vbi.loop.dataset import check_against_model, load_dataset
+    from vbi.overrides import apply_overrides
+    from vbi.scenario import load_scenario, validate
+    from vbi.simulate import simulate
+
+    made, _ = _declared(tmp_path)
+    ds = load_dataset(made.folder)
+    sc = load_scenario(ds.scenario)
+    validate(sc)
+    (passage,) = ds.passages
+    res = simulate(scenario=apply_overrides(sc, passage.overrides)).data
+    check_against_model(
+        ds, set(res.columns), {passage.file: passage.overrides["simulation.duration_s"]}
+    )
+    truth = made.passages[0]
+    t = res.index.to_numpy(float)
+    # relative RMS differences, measured at 18 m/s: 5.6e-5, 2.1e-3, 4.0e-3, 3.7e-6 (the
+    # axle: the package's piecewise-constant profile slope through the contact damper; the
+    # bridge acceleration: RK3 at 1 ms, 7e-4 at 0.25 ms)
+    tol = {
+        "carbody_front_az_mps2": 2e-4,
+        "axle_front_az_mps2": 6e-3,
+        "bridge_midspan_az_mps2": 1.2e-2,
+        "bridge_midspan_uz_m": 1.2e-5,
+    }
+    for ch, col, _ in ihc.CHANNELS:
+        ref = truth.channels[ch]
+        y = np.interp(truth.time_s, t, res[col].to_numpy(float))
+        rel = math.sqrt(np.mean((y - ref) ** 2) / np.mean(ref**2))
+        assert rel < tol[ch], (ch, rel)

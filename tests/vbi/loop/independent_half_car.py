@@ -140,7 +140,7 @@ class Beam:
     bending_stiffness_Nm2: float = 2.0e10
     mass_per_length_kg_per_m: float = 6000.0
     damping_ratio: float = 0.02
-    n_modes: int = 6
+    n_modes: int = 4  #: 4.6 to 73 Hz: every mode below the records' 100 Hz Nyquist frequency
 
     @property
     def omega_rad_s(self) -> np.ndarray:
@@ -764,7 +764,7 @@ def make_dataset(
     start_m: float | None = None,
     profile_seed: int | None = None,
     car: HalfCar = HalfCar(),
-    beam: Beam = Beam(n_modes=4),
+    beam: Beam = Beam(),
     tail_s: float = 1.0,
     name: str | None = None,
 ) -> Made:
@@ -798,10 +798,11 @@ def make_dataset(
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     start = (-12.0 if profile_known else -50.0) if start_m is None else float(start_m)
-    s_profile, s_noise, s_phase = np.random.SeedSequence(seed).spawn(3)
+    s_profile, s_noise, s_phase, s_effect = np.random.SeedSequence(seed).spawn(4)
     if profile_seed is not None:
         s_profile = np.random.SeedSequence(profile_seed)
     noise_rng, phase_rng = np.random.default_rng(s_noise), np.random.default_rng(s_phase)
+    effect_rng = np.random.default_rng(s_effect)  # phases of the record effects
     profile = spectral_profile(np.random.default_rng(s_profile), ramp_start_m=start)
     truth_profile = profile
     if isinstance(effect, IrregularityLevel):
@@ -826,7 +827,7 @@ def make_dataset(
             wheel_phase=phase,
         )
         records = dict(p.channels)
-        _add_effect_to_records(effect, p.time_s, records, phase_rng)
+        _add_effect_to_records(effect, p.time_s, records, effect_rng)
         passages.append(Passage(p.time_s, records, p.contact_force_N, v, start, phase))
         fname = f"pass_{v:g}mps.csv".replace(".", "p", 1) if v != int(v) else f"pass_{v:g}mps.csv"
         cols = [p.time_s] + [

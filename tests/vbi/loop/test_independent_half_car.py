@@ -92,19 +92,24 @@ def test_slow_moving_force_follows_static_influence_line():
     assert err < 5e-3, err
 
 
-def _declared(tmp_path):
-    made = ihc.make_dataset(tmp_path / "clean", speeds=(18.0,), seed=3)
+@pytest.fixture(scope="module")
+def clean(tmp_path_factory):
+    """A clean one-passage dataset (18 m/s, profile known, seed 3)."""
+    return ihc.make_dataset(tmp_path_factory.mktemp("indep") / "clean", speeds=(18.0,), seed=3)
+
+
+def _declared(made):
     with open(made.folder / "scenario.toml", "rb") as f:
         return made, tomllib.load(f)
 
 
-def test_half_car_frequencies_are_those_of_the_declared_matrices(tmp_path):
+def test_half_car_frequencies_are_those_of_the_declared_matrices(clean):
     # The model's equations (per body, module docstring) linearized on a rigid track (vehicle
     # far before the bridge) against the declared M, C, K of scenario.toml plus the contact
     # springs and dampers on the axles: the damped eigenvalues of
     # [[0, I], [-M^-1 (K + Kc), -M^-1 (C + Cc)]] (4 complex pairs: bounce and pitch near 1 Hz,
     # the axles near 7.9 Hz).
-    _, sc = _declared(tmp_path)
+    _, sc = _declared(clean)
     par, con = sc["vehicle"]["parameters"], sc["contact"]
     m, c, k = (np.array(par[key], float) for key in ("mass", "damping", "stiffness"))
     tmap = np.array(par["contact_map"], float)
@@ -175,7 +180,7 @@ def test_lost_contact_is_an_error():
         ihc.simulate_passage(speed_mps=18.0, start_m=-12.0, duration_s=2.0, profile=big)
 
 
-def test_declared_scenario_is_read_and_agrees_with_the_clean_truth(tmp_path):
+def test_declared_scenario_is_read_and_agrees_with_the_clean_truth(clean):
     # The one place the package runs: its dataset reader and scenario validation accept the
     # folder, and its run of the declared scenario (RK3 at 1 ms, linear profile interpolation
     # at 1 cm) reproduces the clean truth (RK4 at 0.5 ms, analytic profile) channel by channel.
@@ -184,7 +189,7 @@ def test_declared_scenario_is_read_and_agrees_with_the_clean_truth(tmp_path):
     from vbi.scenario import load_scenario, validate
     from vbi.simulate import simulate
 
-    made, _ = _declared(tmp_path)
+    made = clean
     ds = load_dataset(made.folder)
     sc = load_scenario(ds.scenario)
     validate(sc)
@@ -209,3 +214,145 @@ def test_declared_scenario_is_read_and_agrees_with_the_clean_truth(tmp_path):
         y = np.interp(truth.time_s, t, res[col].to_numpy(float))
         rel = math.sqrt(np.mean((y - ref) ** 2) / np.mean(ref**2))
         assert rel < tol[ch], (ch, rel)
+
+
+def _records(made):
+    """The passage files of a dataset as {channel: array} per passage."""
+    out = []
+    for p in made.passages:
+        data = np.loadtxt(made.folder / f"pass_{p.speed_mps:g}mps.csv", delimiter=",", skiprows=1)
+        out.append(dict(zip(("time_s", *ihc.CHANNEL_NAMES), data.T, strict=True)))
+    return out
+
+
+def test_records_are_the_truth_plus_the_declared_noise(clean):
+    # the files hold the noise-free channels plus white noise of the declared rms (1 passage
+    # of 723 samples: the sample rms within 3 sigma = 3 / sqrt(2 * 723) = 8 % of it)
+    (rec,) = _records(clean)
+    truth = clean.passages[0]
+    np.testing.assert_allclose(rec["time_s"], truth.time_s, atol=1e-12)
+    for ch, _, noise in ihc.CHANNELS:
+        resid = rec[ch] - truth.channels[ch]
+        assert abs(resid.std() / noise - 1) < 3 / math.sqrt(2 * resid.size), (ch, resid.std())
+
+
+def test_mains_line_and_impulse_train_definitions():
+    # record effects: a 50 Hz sinusoid of 0.05 m/s^2 on the car-body channel only (its
+    # least-squares amplitude over 10 s at 200 Hz); half-sine pulses every 0.37 s of 0.3 m/s^2
+    # peak on the bridge acceleration only, independent of speed
+    t = np.arange(0.0, 10.0, 1 / 200)
+    rng = np.random.default_rng(0)
+    zero = {ch: np.zeros_like(t) for ch in ihc.CHANNEL_NAMES}
+    mains, chans = ihc.MainsLine(), dict(zero)
+    ihc._add_effect_to_records(mains, t, chans, rng)
+    basis = np.column_stack([np.sin(2 * np.pi * 50 * t), np.cos(2 * np.pi * 50 * t)])
+    coef = np.linalg.lstsq(basis, chans[mains.channel], rcond=None)[0]
+    assert abs(np.hypot(*coef) - 0.05) < 1e-12
+    assert all(not chans[ch].any() for ch in ihc.CHANNEL_NAMES if ch != mains.channel)
+    train, chans = ihc.ImpulseTrain(), dict(zero)
+    ihc._add_effect_to_records(train, t, chans, rng)
+    y = chans[train.channel]
+    starts = t[1:][(y[1:] > 0) & (y[:-1] == 0)]  # first sample of each pulse
+    assert np.ptp(np.diff(starts) - train.period_s) < 1.01 / 200  # one sample of jitter
+    assert starts.size == pytest.approx(10.0 / train.period_s, abs=1)
+    assert 0.0 < y.max() <= train.amplitude
+    assert all(not chans[ch].any() for ch in ihc.CHANNEL_NAMES if ch != train.channel)
+
+
+def test_irregularity_level_scales_the_profile_driven_response(clean, tmp_path):
+    # the model is linear: records(1.6 r) - records(r) = 0.6 (records(r) - records(0)) on every
+    # channel, noise-free (measured 1e-14 to 3e-13 of the difference's peak: round-off)
+    level = ihc.make_dataset(tmp_path / "lvl", effect="irregularity_level", speeds=(18.0,), seed=3)
+    truth = clean.passages[0]
+    flat = ihc.simulate_passage(
+        speed_mps=18.0, start_m=truth.start_m, duration_s=truth.time_s[-1], profile=None
+    )
+    for ch in ihc.CHANNEL_NAMES:
+        lhs = level.passages[0].channels[ch] - truth.channels[ch]
+        rhs = 0.6 * (truth.channels[ch] - flat.channels[ch])
+        err = np.abs(lhs - rhs).max() / np.abs(rhs).max()
+        assert err < 1e-9, (ch, err)
+
+
+def test_out_of_round_wheel_is_a_line_at_its_order(clean, tmp_path):
+    # an order-3 radius deviation of the front wheel (R = 0.5 m) excites the axle at
+    # f = 3 v / (2 pi R) = 17.19 Hz at 18 m/s: after a 1 s transient a sinusoid at f explains
+    # the difference to the clean record, a 5 % higher line does not
+    oor = ihc.make_dataset(tmp_path / "oor", effect="out_of_round_wheel", speeds=(18.0,), seed=3)
+    truth = clean.passages[0]
+    t = truth.time_s
+    d = oor.passages[0].channels["axle_front_az_mps2"] - truth.channels["axle_front_az_mps2"]
+    late = t > 1.0
+
+    def r2(f):
+        basis = np.column_stack([np.sin(2 * np.pi * f * t), np.cos(2 * np.pi * f * t)])[late]
+        resid = d[late] - basis @ np.linalg.lstsq(basis, d[late], rcond=None)[0]
+        return 1 - resid.var() / d[late].var()
+
+    f = 3 * 18.0 / (2 * np.pi * 0.5)
+    assert r2(f) > 0.999, r2(f)  # measured 0.99982
+    assert r2(1.05 * f) < 0.05, r2(1.05 * f)  # measured 0.010
+
+
+def test_car_body_bending_mode_shape_and_frequency(clean, tmp_path):
+    # Blevins (1979) table 8-1, free-free beam, first mode: zero moment and shear (second and
+    # third derivatives) at both ends, orthogonal to bounce and pitch (int psi = int x psi =
+    # 0), unit mean square, end value 2
+    bend = ihc.CarBodyBending()
+    half = bend.body_length_m / 2
+    x = np.linspace(-half, half, 40001)
+    psi, dx = bend.shape(x), x[1] - x[0]
+    d2 = np.gradient(np.gradient(psi, dx), dx)
+    d3 = np.gradient(d2, dx)
+    beta = 4.730040744862704 / bend.body_length_m
+    for end in (0, -1):  # measured 2.5e-7 and 3.2e-3 (finite differences of 1e-4 L)
+        assert abs(d2[end]) < 1e-6 * beta**2 and abs(d3[end]) < 1e-2 * beta**3
+    assert abs(np.trapezoid(psi, x)) < 1e-8 * half  # measured 1.5e-8 m (trapezoid rule)
+    assert abs(np.trapezoid(x * psi, x)) < 1e-9 * half**2  # measured 7e-14 m^2
+    # measured 1.2e-8 off (the shape's own 20001-point normalization)
+    assert np.trapezoid(psi**2, x) / bend.body_length_m == pytest.approx(1.0, abs=4e-8)
+    assert abs(psi[0]) == pytest.approx(2.0, abs=1e-6)
+    # without the suspension the model's body mode is 9.5 Hz at 2 %; with it (psi = 0.387 at
+    # the suspension points) the coupled mode is 9.497 Hz at 2.27 % (damped eigenvalues)
+    free = ihc.HalfCar(suspension_stiffness_N_per_m=0.0, suspension_damping_Ns_per_m=0.0)
+    for car, f_ref, z_ref in ((free, 9.5, 0.02), (ihc.HalfCar(), 9.4969, 0.02271)):
+        sys = ihc.CoupledModel(car, ihc.Beam(n_modes=4), None, 10.0, -1000.0, bending=bend)
+        n = sys.n_states // 2
+        acc = np.array([sys.evaluate(np.zeros(1), e[:, None])[0][:, 0] for e in np.eye(2 * n)]).T
+        ev = np.linalg.eigvals(np.vstack([np.eye(2 * n)[n:], acc]))
+        ev = ev[(ev.imag > 0) & (np.abs(np.abs(ev) / (2 * np.pi) - 9.5) < 0.3)]
+        assert ev.size == 1
+        assert abs(ev[0]) / (2 * np.pi) == pytest.approx(f_ref, rel=1e-4)
+        assert -ev[0].real / abs(ev[0]) == pytest.approx(z_ref, rel=1e-3)
+    # in the records: the car-body channel's difference to the clean one peaks near the mode
+    # (measured 9.23 Hz at 18 m/s: the forced response of one 3.6 s passage under a profile
+    # spectrum falling as Omega^-4 peaks below the mode's 9.497 Hz)
+    made = ihc.make_dataset(tmp_path / "bend", effect="car_body_bending", speeds=(18.0,), seed=3)
+    ch = "carbody_front_az_mps2"
+    d = made.passages[0].channels[ch] - clean.passages[0].channels[ch]
+    f, pxx = signal.periodogram(d, fs=200.0, nfft=8192)
+    assert f[np.argmax(pxx)] == pytest.approx(9.5, rel=0.05)
+
+
+def test_profile_unknown_dataset_declares_the_catalogue_psd(tmp_path):
+    # profile unknown: no profile.csv, irregularity.kind = "psd" of the catalogue key and band
+    # the model drew from; the package's reader and validation accept it
+    from vbi.loop.dataset import load_dataset
+    from vbi.scenario import load_scenario, validate
+
+    made = ihc.make_dataset(tmp_path / "unknown", profile_known=False, speeds=(18.0,), seed=4)
+    assert not (made.folder / "profile.csv").exists()
+    _, sc = _declared(made)
+    irr = sc["irregularity"]
+    assert (irr["kind"], irr["psd"]) == ("psd", ihc.PSD_KEY)
+    band = (irr["wavelength_min_m"], irr["wavelength_max_m"])
+    assert band == ihc.WAVELENGTH_BAND_M
+    assert sc["vehicle"]["start_m"] == made.passages[0].start_m == -50.0
+    validate(load_scenario(made.folder / "scenario.toml"))
+    (passage,) = load_dataset(made.folder).passages
+    assert passage.overrides["vehicle.speed_kmh"] == pytest.approx(3.6 * 18.0)
+    # the truth's profile follows the declared spectrum: the variance of the draw over the
+    # band (600 cells) is the band integral of fra_class_5 to the midpoint rule
+    var = np.sum(made.profile.amplitude**2) / 2
+    lo, hi = 2 * np.pi / band[1], 2 * np.pi / band[0]
+    assert var == pytest.approx(integrate.quad(ihc.fra_psd, lo, hi)[0], rel=1.5e-3)  # -4.8e-4

@@ -50,7 +50,28 @@ FRA class 5 vertical profile (:func:`fra_psd`).
 
 Effects (:data:`EFFECTS`; each a frozen dataclass whose fields are its parameters)
 :class:`MainsLine`, :class:`ImpulseTrain`, :class:`IrregularityLevel`,
-:class:`OutOfRoundWheel`, :class:`CarBodyBending`, or ``"none"``.
+:class:`OutOfRoundWheel`, :class:`CarBodyBending`, or ``"none"``. Their size at the defaults
+(RMS of effect minus clean, noise-free, 12 and 18 m/s, against 0.01 m/s^2 noise): mains 0.035
+m/s^2 on the car body; impulses 0.043 m/s^2 on the bridge; level x1.6: 0.23-0.27 (car body),
+0.5-0.9 (axle), 0.016-0.021 m/s^2 (bridge), 2-3e-5 m; out-of-round (order 3, 0.2 mm, front
+wheel): 0.37-0.47 m/s^2 on the axle, 0.008-0.016 on the car body; car-body bending (9.5 Hz, 2 %,
+15.49 m body, shape 0.387 at the suspension points): 0.016-0.023 m/s^2 on the car body.
+
+Usage
+-----
+pytest puts this folder on ``sys.path`` (rootdir-relative imports, no ``__init__.py``), so a
+test beside it writes::
+
+    import independent_half_car as ihc
+
+    made = ihc.make_dataset(tmp_path / "bend", effect="car_body_bending", profile_known=False,
+                            seed=3)                       # 3 passages, 12, 15, 18 m/s
+    made = ihc.make_dataset(tmp_path / "oor", seed=3,
+                            effect=ihc.OutOfRoundWheel(order=4, amplitude_m=1e-4))
+    # made.folder is the dataset for `vbi loop`; made.passages hold the noise-free truth
+
+A dataset of three passages takes about 5 s (profile known) or 8 s (unknown: longer records)
+on one core.
 """
 
 from __future__ import annotations
@@ -383,6 +404,7 @@ class Passage:
     speed_mps: float
     start_m: float
     wheel_phase: float = 0.0
+    file: str = ""  #: the passage's file in the dataset (:func:`make_dataset`)
 
 
 @dataclass
@@ -828,8 +850,9 @@ def make_dataset(
         )
         records = dict(p.channels)
         _add_effect_to_records(effect, p.time_s, records, effect_rng)
-        passages.append(Passage(p.time_s, records, p.contact_force_N, v, start, phase))
-        fname = f"pass_{v:g}mps.csv".replace(".", "p", 1) if v != int(v) else f"pass_{v:g}mps.csv"
+        label_v = f"{v:g}".replace(".", "p")
+        fname = f"pass_{label_v}mps.csv"  # pass_12mps.csv, pass_12p5mps.csv
+        passages.append(Passage(p.time_s, records, p.contact_force_N, v, start, phase, fname))
         cols = [p.time_s] + [
             records[ch] + noise * noise_rng.standard_normal(p.time_s.size)
             for ch, _, noise in CHANNELS

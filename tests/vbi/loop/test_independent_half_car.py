@@ -220,7 +220,7 @@ def _records(made):
     """The passage files of a dataset as {channel: array} per passage."""
     out = []
     for p in made.passages:
-        data = np.loadtxt(made.folder / f"pass_{p.speed_mps:g}mps.csv", delimiter=",", skiprows=1)
+        data = np.loadtxt(made.folder / p.file, delimiter=",", skiprows=1)
         out.append(dict(zip(("time_s", *ihc.CHANNEL_NAMES), data.T, strict=True)))
     return out
 

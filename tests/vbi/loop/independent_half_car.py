@@ -10,7 +10,7 @@ ONE undeclared effect of :data:`EFFECTS` (or none), plus white sensor noise.
 
 Model (state: deviations from static equilibrium on a rigid flat track)
 ----------------------------------------------------------------------
-Half car (Yang, Yau and Wu, Vehicle-Bridge Interaction Dynamics, 2004, ch. 3; Newton's law per
+Half car (Yang, Yau and Wu, Vehicle-Bridge Interaction Dynamics, 2004; Newton's law per
 body): body bounce ``z`` and pitch ``theta`` (nose up), axle displacements ``z_i`` (up),
 suspension points at lever arms ``x_f = +l_f``, ``x_r = -l_r`` from the body centre::
 
@@ -25,10 +25,10 @@ otherwise). The contact force on wheel ``i`` is ``F_i = F_si + k_c d_i + c_c d_i
 static wheel load ``F_si = M g l_other / (l_f + l_r) + m_a g``; lift-off is not modelled and
 :func:`simulate_passage` raises if any ``F_i`` reaches 0.
 
-Beam (Fryba, Vibration of Solids and Structures under Moving Loads, 1999, ch. 1, eqs 1.13 and
-1.23): simply supported, span ``L``, bending stiffness ``EI``, mass ``mu`` per length, modes
-``phi_n(x) = sin(n pi x / L)`` on ``0 <= x <= L`` (0 off the span), ``omega_n = (n pi /
-L)^2 sqrt(EI / mu)``, modal mass ``mu L / 2``, modal damping ``zeta``::
+Beam (Fryba, Vibration of Solids and Structures under Moving Loads, 1999, ch. 1; eq. 1.13
+for the frequencies): simply supported, span ``L``, bending stiffness ``EI``, mass ``mu`` per
+length, modes ``phi_n(x) = sin(n pi x / L)`` on ``0 <= x <= L`` (0 off the span), ``omega_n =
+(n pi / L)^2 sqrt(EI / mu)``, modal mass ``mu L / 2``, modal damping ``zeta``::
 
     (mu L / 2)(q_n'' + 2 zeta omega_n q_n' + omega_n^2 q_n) = -sum_i phi_n(s_i) F_i
     w(s) = sum_n phi_n(s) q_n,   dw(s_i(t))/dt = sum_n phi_n q_n' + v phi_n'(s_i) q_n
@@ -42,7 +42,7 @@ states at the sample times, point-sampled (no anti-alias filter), accelerations 
 right-hand side at those states.
 
 Irregularity: one-sided spatial PSD ``S(Omega)`` [m^2/(rad/m)] sampled by the spectral
-representation (Shinozuka and Deodatis, Appl. Mech. Rev. 44(4), 1991, eq. 45):
+representation (Shinozuka and Deodatis, Appl. Mech. Rev. 44(4), 1991):
 ``r(s) = sum_k sqrt(2 S(Omega_k) dOmega) cos(Omega_k s + phi_k)``, ``Omega_k`` the midpoints
 of ``K`` equal cells of the band, phases uniform; a raised-cosine ramp over the first
 ``ramp_m`` after the vehicle's start keeps both wheels on a flat track at t = 0. The PSD is the
@@ -285,7 +285,7 @@ def spectral_profile(
     ramp_m: float = 5.0,
 ) -> Irregularity:
     """Draw a profile of one-sided PSD ``psd`` over the wavelength band ``band_m`` by the
-    spectral representation (Shinozuka and Deodatis 1991, eq. 45): ``K`` equal cells of width
+    spectral representation (Shinozuka and Deodatis 1991): ``K`` equal cells of width
     ``dOmega``, amplitudes ``sqrt(2 S(Omega_k) dOmega)`` at the midpoints, random phases.
     The sample is periodic with period ``2 pi / dOmega`` (about 1 km for the default)."""
     lo, hi = 2.0 * np.pi / band_m[1], 2.0 * np.pi / band_m[0]

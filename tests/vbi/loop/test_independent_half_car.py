@@ -62,7 +62,8 @@ def test_moving_force_against_fryba_series():
     # Undamped beam under a constant force P moving at v from rest: each mode obeys
     # (mu L / 2)(q'' + w_n^2 q) = -P sin(W_n t), W_n = n pi v / L, so q_n = -(2 P / (mu L))
     # (sin W_n t - (W_n / w_n) sin w_n t) / (w_n^2 - W_n^2) while the force is on the span
-    # (Fryba 1999, eqs 1.26-1.30); mid-span w = sum_n sin(n pi / 2) q_n, same modes as the model.
+    # (Fryba 1999, ch. 1, the moving force on an undamped beam); mid-span w = sum_n
+    # sin(n pi / 2) q_n over the same modes as the model.
     beam = ihc.Beam(n_modes=6, damping_ratio=0.0)
     force, v = 1.0e5, 20.0
     t = np.arange(0.0, L / v, 1.0 / 200.0)
@@ -80,7 +81,7 @@ def test_slow_moving_force_follows_static_influence_line():
     # Quasi-static limit: at v = 0.5 m/s (speed parameter alpha = v / (2 f1 L) = 0.0022) the
     # mid-span deflection under a force P at a is the static influence line
     # w = -P a (3 L^2 - 4 a^2) / (48 EI) for a <= L / 2, symmetric (beam tables, e.g. Roark's
-    # Formulas for Stress and Strain, table 8.1 case 1e), with 2 % modal damping.
+    # Formulas for Stress and Strain, 7th ed., table 8.1 case 1e), with 2 % modal damping.
     beam = ihc.Beam(n_modes=10, damping_ratio=0.02)
     force, v = 112815.0, 0.5
     t = np.arange(0.0, L / v, 1.0 / 20.0)
@@ -136,7 +137,8 @@ def test_profile_psd_matches_its_target_within_the_chi_square_band():
     # One period of the spectral-representation sample (2 pi / dOmega = 627 m at 600 cells over
     # 1-40 m wavelengths), Welch with 51.2 m Hann segments, 50 % overlap: each ordinate is
     # S chi^2_nu / nu with nu = 2 K / (1 + 2 rho^2), rho = 0.167 the Hann overlap correlation
-    # (Percival and Walden 1993, sec. 6.17); S(Omega) dOmega = G(n) dn, G in m^2/(cycle/m).
+    # (Percival and Walden 1993, ch. 6, WOSA estimates); S(Omega) dOmega = G(n) dn, G in
+    # m^2/(cycle/m).
     prof = ihc.spectral_profile(np.random.default_rng(11))
     d_omega = prof.omega[1] - prof.omega[0]
     ds = 0.05

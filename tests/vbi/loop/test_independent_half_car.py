@@ -263,7 +263,8 @@ def test_mains_line_and_impulse_train_definitions():
 
 def test_irregularity_level_scales_the_profile_driven_response(clean, tmp_path):
     # the model is linear: records(1.6 r) - records(r) = 0.6 (records(r) - records(0)) on every
-    # channel, noise-free (measured 1e-14 to 3e-13 of the difference's peak: round-off)
+    # channel, noise-free (measured 1e-14 to 3e-13 of the peak, round-off; same under the
+    # Prescott, Haswell and Zen OpenBLAS kernels)
     level = ihc.make_dataset(tmp_path / "lvl", effect="irregularity_level", speeds=(18.0,), seed=3)
     truth = clean.passages[0]
     flat = ihc.simulate_passage(
@@ -273,7 +274,7 @@ def test_irregularity_level_scales_the_profile_driven_response(clean, tmp_path):
         lhs = level.passages[0].channels[ch] - truth.channels[ch]
         rhs = 0.6 * (truth.channels[ch] - flat.channels[ch])
         err = np.abs(lhs - rhs).max() / np.abs(rhs).max()
-        assert err < 1e-9, (ch, err)
+        assert err < 1e-11, (ch, err)
 
 
 def test_out_of_round_wheel_is_a_line_at_its_order(clean, tmp_path):

@@ -226,6 +226,14 @@ def _toml(table: dict) -> str:
         ("sprung_mass", {"bridge.n_modes": 10}),  # smooth track: no irregularity column
         ("bogie_us5", {}),  # a PSD profile under two axles
         ("moving_force", {}),
+        (  # a strain fibre: strain and moment columns (EI of the analytic beam)
+            "sprung_mass",
+            {
+                "bridge.n_modes": 10,
+                "bridge.sensors_m": {"mid": 12.5},
+                "bridge.strain_fibre_m": {"mid": -1.0},
+            },
+        ),
         (
             "bogie_us5",  # a wheel defect gives the irregularity columns on a smooth track
             {

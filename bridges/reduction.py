@@ -60,6 +60,7 @@ References
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import hashlib
 import importlib.util
@@ -79,6 +80,7 @@ from bridges.line import BridgeLine
 from bridges.modal_model import rayleigh_coefficients, rayleigh_damping_ratios
 from bridges.report import classify_modes
 from bridges.running_sampler import LineModalModel, RunningSurfaceSampler
+from bridges.station_influence import station_influence
 
 __all__ = [
     "METHODS",
@@ -117,6 +119,7 @@ CHAIN_MODULES: tuple[str, ...] = (
     "bridges.modal_model",
     "bridges.report",
     "bridges.running_sampler",
+    "bridges.station_influence",
     "bridges.reduction",
     "vbi.track.geometry",
 )
@@ -328,6 +331,7 @@ def _compute(
     method: str,
     substructure_modes: int | Mapping[str, int],
     damping: Damping,
+    static_influence: bool = False,
 ) -> LineModalModel:
     """Reduce ``line`` and sample its modes (the uncached work of :func:`reduce_line`)."""
     modes, red = line_modes(
@@ -344,13 +348,18 @@ def _compute(
         f"{line.spec.name} ({line.kind} model, mesh {line.mesh_size_m:g} m): {how}; "
         f"{modes.n_modes} modes; damping {damping!r}"
     )
-    return RunningSurfaceSampler(line).modal_model(
+    sampler = RunningSurfaceSampler(line)
+    model = sampler.modal_model(
         modes.frequencies_hz,
         modes.shapes,
         damping_ratios=zeta,
         descriptions=describe_modes(line, modes),
         source=source,
     )
+    if static_influence:
+        # the station flexibility of the full FE model (bridges.station_influence)
+        model = dataclasses.replace(model, static_influence=station_influence(line, sampler))
+    return model
 
 
 class _Job:
@@ -406,6 +415,7 @@ def reduce_line(
     coarse: bool = False,
     cache: bool = True,
     cache_dir: str | Path | None = None,
+    static_influence: bool = False,
 ) -> LineModalModel:
     """Modal model of a line of spans and piers, reduced by component mode synthesis.
 
@@ -434,6 +444,9 @@ def reduce_line(
         Load from / store to the disk cache (:mod:`bridges.cache`).
     cache_dir : str or Path, optional
         Cache directory (default ``$VBI_CACHE_DIR`` or ``~/.cache/vbi``).
+    static_influence : bool
+        Also the static influence lines of the full FE model (its station flexibility,
+        :mod:`bridges.station_influence`) for the static correction of sensor outputs.
 
     Returns
     -------
@@ -467,6 +480,8 @@ def reduce_line(
         else int(substructure_modes),
         "damping": damping,
     }
+    if static_influence:  # only then in the key: other entries stay valid
+        inputs["static_influence"] = True
     if isinstance(line_or_name, str):
         model_kind = kind or "frame"
         spec = get_bridge(line_or_name)

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from bridges.library import bridge_names, get_bridge
+from bridges.library import bridge_names, get_bridge, is_straddle
 from vbi import kinds
 from vbi.config import ScenarioError, choice, from_table, non_negative, positive, value
 from vbi.file_checks import check_modal_table
@@ -111,7 +111,8 @@ class BridgeConfig:
     static_correction: bool = value(
         "static correction of the bridge sensor outputs (mode-acceleration method: the exact "
         "quasi-static response to the contact forces plus the retained modes' dynamic part; "
-        "simply_supported and span_line bridges, moving_force and linear vehicles)",
+        "simply_supported, span_line and library FE lines (their station flexibility), "
+        "moving_force and linear vehicles)",
         False,
     )
     support_vertical_stiffness_N_per_m: tuple[float, ...] = value(
@@ -638,10 +639,13 @@ def _check_strain_keys(scenario: Scenario, kind) -> None:
                 "from (bridges.modal_model.save_modal_table writes it)"
             )
     if b.static_correction:
-        if b.kind not in ("simply_supported", "span_line"):
+        if b.kind not in ("simply_supported", "span_line", "library") or (
+            b.kind == "library" and is_straddle(b.name)
+        ):
+            what = f"the straddle line {b.name!r}" if b.kind == "library" else repr(b.kind)
             raise ScenarioError(
                 f"bridge.static_correction = true needs static influence lines: bridge.kind "
-                f"'simply_supported' or 'span_line' (got {b.kind!r})"
+                f"'simply_supported', 'span_line' or a library FE line (got {what})"
             )
         if kind.multibody:
             raise ScenarioError(

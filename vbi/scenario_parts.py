@@ -64,6 +64,7 @@ def build_modal_model(cfg: BridgeConfig, base_dir: str | Path = ".") -> ModalMod
             damping=cfg.damping_ratio or None,
             kind=cfg.model,
             mesh_size_m=cfg.mesh_size_m,
+            static_influence=cfg.static_correction,
         )
     else:
         model = load_modal_table(Path(base_dir) / cfg.table).truncated(cfg.n_modes)

@@ -216,11 +216,11 @@ def test_linear_vehicle_fused_and_composed_agree_with_the_correction():
         (
             {
                 "kind": "library",
-                "name": "seed003_single_25",
+                "name": "seed001_a2_r100",
                 "strain_fibre_m": {},
                 "static_correction": True,
             },
-            r"bridge.static_correction = true needs static influence lines",
+            r"bridge.static_correction = true needs static influence lines.*straddle line",
         ),
         (
             {"support_fixity": [0.5]},
@@ -339,3 +339,45 @@ def test_library_fe_line_curvature_of_its_first_vertical_bending_mode():
     # measured 0.990 (0.960 on the coarse 2.5 m stations: (k h)^2 / 12 of the differences
     # plus the shape's departure from a sine)
     assert ratio == pytest.approx(0.990, abs=0.005)
+
+
+def test_library_fe_line_static_correction_is_the_full_fe_static_solve():
+    # the seed003 single girder (full FE frame model): a static point force at s = 10.3 m
+    # (between stations); reference: the FE model's own static solve of the work-equivalent
+    # nodal load (RunningSurfaceSampler.load_vector), read at the mid-span station
+    from scipy.sparse.linalg import spsolve
+
+    from bridges.library import build_bridge
+    from bridges.running_sampler import RunningSurfaceSampler
+
+    line = build_bridge("seed003_single_25", kind="frame")
+    sampler = RunningSurfaceSampler(line)
+    k, _ = line.model.assemble()
+    free = line.model.free_dofs
+    f_dofs = sampler.load_vector(10.3, -1.0e5)
+    u = np.zeros(line.n_dofs)
+    u[free] = spsolve(k[free][:, free].tocsc(), f_dofs[free])
+    mid = sampler.sensor_stations["span1_midspan"]
+    ref = float((sampler.operators["vertical"] @ u)[mid])
+    errs = {}
+    for n in (4, 20):
+        table = _scenario(
+            kind="library", name="seed003_single_25", method="full", n_modes=n, sensors_m={}
+        )
+        table["bridge"].update(strain_fibre_m={}, static_correction=True)
+        model = build_modal_model(scenario_from_dict(table).bridge)
+        for corr in (False, True):
+            out = BridgeSensors(model, static_correction=corr)
+            s, force = np.array([10.3]), np.array([-1.0e5])
+            phi_c = model.vertical.evaluate(s)[0]
+            q = (force @ phi_c) / (model.modal_masses_kg * model.omegas**2)
+            w = out.displacements(q, s, force, phi_c)[out.names.index("span1_midspan")]
+            errs[(n, corr)] = abs(w / ref - 1)
+    print(f"FE line: static deflection {ref:.6e} m; relative errors {errs}")
+    # corrected: the same flexibility by two routes, round-off (measured 1.6e-13); modes alone
+    # (4 and 20 of the FE model's modes, lateral, longitudinal and pier modes among them):
+    # measured 0.225 and 5.3e-4
+    assert errs[(4, True)] < 1e-12
+    assert errs[(20, True)] < 1e-12
+    assert errs[(4, False)] == pytest.approx(0.225, rel=0.02)
+    assert errs[(20, False)] == pytest.approx(5.3e-4, rel=0.05)

@@ -81,11 +81,13 @@ def test_slow_moving_force_follows_static_influence_line():
     # Quasi-static limit: at v = 0.5 m/s (speed parameter alpha = v / (2 f1 L) = 0.0022) the
     # mid-span deflection under a force P at a is the static influence line
     # w = -P a (3 L^2 - 4 a^2) / (48 EI) for a <= L / 2, symmetric (beam tables, e.g. Roark's
-    # Formulas for Stress and Strain, 7th ed., table 8.1 case 1e), with 2 % modal damping.
-    beam = ihc.Beam(n_modes=10, damping_ratio=0.02)
+    # Formulas for Stress and Strain, 7th ed., table 8.1 case 1e), with 2 % modal damping. Six
+    # modes (the static modal series (2 P L^3 / (pi^4 EI)) sum sin(n pi a / L) sin(n pi / 2) / n^4
+    # truncated there is 7.2e-4 of the peak off the line), RK4 at 2 ms (h w_6 = 2.1 < 2.78).
+    beam = ihc.Beam(n_modes=6, damping_ratio=0.02)
     force, v = 112815.0, 0.5
-    t = np.arange(0.0, L / v, 1.0 / 20.0)
-    got = ihc.moving_force_midspan(beam, force_N=force, speed_mps=v, time_s=t, steps_per_sample=100)
+    t = np.arange(0.0, L / v, 1.0 / 10.0)
+    got = ihc.moving_force_midspan(beam, force_N=force, speed_mps=v, time_s=t, steps_per_sample=50)
     a = np.minimum(v * t, L - v * t)
     ref = -force * a * (3 * L**2 - 4 * a**2) / (48 * EI)
     err = np.abs(got - ref).max() / (force * L**3 / (48 * EI))
@@ -202,7 +204,7 @@ def test_declared_scenario_is_read_and_agrees_with_the_clean_truth(clean):
     )
     truth = made.passages[0]
     t = res.index.to_numpy(float)
-    # relative RMS differences, measured at 18 m/s: 5.6e-5, 2.1e-3, 4.0e-3, 3.7e-6 (the
+    # relative RMS differences, measured at 18 m/s: 6.9e-5, 2.1e-3, 4.6e-3, 3.5e-6 (the
     # axle: the package's piecewise-constant profile slope through the contact damper; the
     # bridge acceleration: RK3 at 1 ms, 7e-4 at 0.25 ms)
     tol = {

@@ -28,7 +28,9 @@ from vbi.track.load_spread import (
     DiscreteSpreadShapes,
     LoadSpread,
     WinklerSineShapes,
+    hermite_pieces,
     tabulated_spread_values,
+    winkler_hermite_pieces,
     winkler_hermite_values,
 )
 
@@ -274,6 +276,15 @@ class _SimplySupportedLines:
     def n_modes(self) -> int:
         return int(self.sensors_m.size)
 
+    @property
+    def breakpoints_m(self) -> np.ndarray:
+        """Span ends and sensors [m]: the lines are cubics between them and zero outside
+        (what :func:`spread_shapes` spreads exactly)."""
+        sp = self.spans
+        return np.unique(
+            np.concatenate([sp.span_start_m, sp.span_start_m + sp.span_length_m, self.sensors_m])
+        )
+
     def evaluate(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Influence values at load positions ``s`` (len(s), n_sensors); slopes not given
         (zeros)."""
@@ -518,7 +529,9 @@ def spread_shapes(shapes: ModeShapes, spread: LoadSpread, length_m: float = 0.0)
     points per kernel length over the deck and :data:`SPREAD_TABLE_REACH` kernel lengths
     beyond it; in closed form for sine modes
     (:func:`vbi.track.load_spread.winkler_sine_shapes`), piece by piece for a table
-    (:func:`vbi.track.load_spread.winkler_hermite_values`), by the kernel's rule otherwise. On
+    (:func:`vbi.track.load_spread.winkler_hermite_values`) and for shapes that are cubics
+    between their ``breakpoints_m`` (the closed-form influence lines of
+    :class:`SimplySupportedInfluence`), by the kernel's rule otherwise. On
     a 4.17 m panel (120 modes) the moment under the load is within 1e-6 of its peak of the
     closed-form convolution (tests/vbi/test_load_spread.py).
 
@@ -543,6 +556,10 @@ def spread_shapes(shapes: ModeShapes, spread: LoadSpread, length_m: float = 0.0)
         values, slopes = winkler_hermite_values(
             shapes.s_m, shapes.values, shapes.slopes, shapes.taper_m, spread.length_m, grid
         )
+    elif getattr(shapes, "breakpoints_m", None) is not None and spread.kernel == "winkler":
+        # cubic between known breakpoints (closed-form influence lines): exact pieces
+        pieces = hermite_pieces(lambda s: shapes.evaluate(s)[0], shapes.breakpoints_m)
+        values, slopes = winkler_hermite_pieces(*pieces, spread.length_m, grid)
     else:
         values, slopes = tabulated_spread_values(shapes, spread, grid)
     return TabulatedModeShapes(grid, values, slopes, taper_m=spread.length_m)

@@ -264,3 +264,42 @@ def test_tabulated_shapes_spread_as_the_closed_form_of_the_same_beam():
     # measured 3.6e-8 (the table's own interpolation error, the quadrature of the pieces and
     # the spread table of 8 points per L); 3x
     assert err < 1.1e-7
+
+
+def _static_moment(data: dict, name: str = "gauge") -> float:
+    model = build_coupled_model(scenario_from_dict(data))
+    context = model.diagram.CreateDefaultContext()
+    static_equilibrium(model, context)
+    port = model.logged["bridge_moment"]
+    value = port.port.Eval(port.port.get_system().GetMyContextFromRoot(context))
+    return float(value[port.columns.index(f"bridge_{name}_moment_Nm")])
+
+
+@pytest.mark.parametrize("route", ["moving_force", "sprung_mass"])
+def test_static_correction_spreads_its_influence_lines_as_the_modes(route):
+    """With the static correction (mode-acceleration method) the moment at the gauge under a
+    static spread load is the closed-form convolution of the moment influence line with the
+    Winkler kernel for any number of modes (here 6): the correction's influence lines go
+    through the same spread (bridges.modal_model.spread_shapes) as the modes' shapes."""
+    length, weight, start = 0.5, 1.0e5, 1.3
+    if route == "moving_force":
+        vehicle = {"kind": "moving_force", "speed_kmh": 10.0, "start_m": start,
+                   "loads_N": [weight]}  # fmt: skip
+    else:
+        params = {"mass_kg": weight / 9.81, "stiffness_N_per_m": 1e8}
+        vehicle = {"kind": "sprung_mass", "speed_kmh": 10.0, "start_m": start,
+                   "parameters": params}  # fmt: skip
+    ref = weight * convolved(moment_line(X_S), start, length)
+    errors = {}
+    for correction in (True, False):
+        data = _scenario({"load_spread_m": length}, vehicle)
+        data["bridge"].update(
+            n_modes=6, strain_fibre_m={"gauge": -0.32}, static_correction=correction
+        )
+        errors[correction] = abs(_static_moment(data) / ref - 1)
+    print(f"{route}: moment error with the correction {errors[True]:.1e}, modes alone "
+          f"{errors[False]:.1e}")  # fmt: skip
+    # measured 1.1e-8 with the correction, both routes (the spread tables of the lines and of
+    # the modes); 6 modes alone 3.1e-4; 3x
+    assert errors[True] < 3.5e-8
+    assert errors[False] > 100 * errors[True]

@@ -33,7 +33,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from bridges.modal_model import ModalModel
+from bridges.modal_model import ModalModel, spread_shapes
 
 
 class BridgeSensors:
@@ -85,6 +85,13 @@ class BridgeSensors:
             self._inv_k = 1.0 / (model.modal_masses_kg * model.omegas**2)
             self._g_w = influence.lines(s_sens, "displacement")
             self._g_k = influence.lines(s_fib, "curvature") if s_fib.size else None
+            if model.load_spread is not None:
+                # the quasi-static part under the spread load, spread as the modes' shapes
+                # phi_c are (ModalModel.contact_vertical)
+                self._g_w, self._g_k = (
+                    None if g is None else spread_shapes(g, model.load_spread, model.length_m)
+                    for g in (self._g_w, self._g_k)
+                )
 
     @property
     def has_moments(self) -> bool:

@@ -259,21 +259,10 @@ def winkler_hermite_values(
     taper_m: float,
     characteristic_length_m: float,
     targets_m: np.ndarray,
-    *,
-    reach: float = 21.0,
-    chunk: int = 64,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Tabulated shapes (cubic Hermite on a grid, linear tapers to zero beyond its ends: the
     interpolant of :class:`bridges.modal_model.TabulatedModeShapes`) under the Winkler-spread
-    load, at ``targets_m``.
-
-    The convolution of the interpolant with :func:`winkler_kernel` piece by piece: each piece
-    (grid interval or taper) split at the target, :data:`HERMITE_GAUSS_POINTS` Gauss-Legendre
-    points on each part (the kernel is smooth on either side of the load, so the pieces'
-    cubics are integrated to about round-off for pieces up to about the kernel's length),
-    pieces within ``reach`` kernel lengths of the target (the kernel is below 1e-9 of its peak
-    beyond 21). Slopes: the same for the interpolant's slopes (it is continuous, so the
-    convolution's derivative is the convolution of its derivative).
+    load, at ``targets_m``: :func:`winkler_hermite_pieces` of the grid's intervals and tapers.
 
     Returns
     -------
@@ -281,7 +270,7 @@ def winkler_hermite_values(
         Spread shapes [-] and slopes [1/m].
     """
     grid = np.asarray(s_m, dtype=float)
-    length, tau = float(characteristic_length_m), float(taper_m)
+    tau = float(taper_m)
     y0, y1 = values[0], values[-1]
     h = np.diff(grid)[:, None]
     rows = np.concatenate(  # per piece [y_a, h m_a, y_b, h m_b] (tapers: linear, h m = y)
@@ -293,9 +282,72 @@ def winkler_hermite_values(
     )
     lo = np.concatenate([[grid[0] - tau], grid[:-1], [grid[-1]]])
     hi = np.concatenate([[grid[0]], grid[1:], [grid[-1] + tau]])
+    return winkler_hermite_pieces(lo, hi, rows, characteristic_length_m, targets_m)
+
+
+def hermite_pieces(fn, breakpoints_m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A function that is a cubic between ``breakpoints_m`` (continuous, zero outside them:
+    e.g. the influence lines of simply supported spans) as Hermite pieces, exactly: on each
+    piece the cubic through ``fn`` at ``t = 0, 1/3, 2/3, 1``, its end slopes by the four-point
+    formulas ``(-11 y0 + 18 y1 - 9 y2 + 2 y3) / 2`` and its mirror (exact for cubics).
+
+    Returns
+    -------
+    lo, hi : ndarray, (P,)
+        The pieces' ends [m].
+    rows : ndarray, (P, 4, n)
+        ``[y_a, h m_a, y_b, h m_b]`` of each piece and column of ``fn``.
+    """
+    bp = np.unique(np.asarray(breakpoints_m, dtype=float))
+    lo, hi = bp[:-1], bp[1:]
+    t = np.array([0.0, 1.0, 2.0, 3.0]) / 3.0
+    y = fn((lo[:, None] + (hi - lo)[:, None] * t).reshape(-1))
+    y = np.asarray(y, dtype=float).reshape(lo.size, 4, -1)
+    start = 0.5 * (-11.0 * y[:, 0] + 18.0 * y[:, 1] - 9.0 * y[:, 2] + 2.0 * y[:, 3])
+    end = 0.5 * (11.0 * y[:, 3] - 18.0 * y[:, 2] + 9.0 * y[:, 1] - 2.0 * y[:, 0])
+    return lo, hi, np.stack([y[:, 0], start, y[:, 3], end], axis=1)
+
+
+def winkler_hermite_pieces(
+    lo: np.ndarray,
+    hi: np.ndarray,
+    rows: np.ndarray,
+    characteristic_length_m: float,
+    targets_m: np.ndarray,
+    *,
+    reach: float = 21.0,
+    chunk: int = 64,
+) -> tuple[np.ndarray, np.ndarray]:
+    """A piecewise cubic (zero outside its pieces) under the Winkler-spread load.
+
+    The convolution with :func:`winkler_kernel` piece by piece: each piece split at the
+    target, :data:`HERMITE_GAUSS_POINTS` Gauss-Legendre points on each part (the kernel is
+    smooth on either side of the load, so the pieces' cubics are integrated to about
+    round-off for pieces up to about the kernel's length), pieces within ``reach`` kernel
+    lengths of the target (the kernel is below 1e-9 of its peak beyond 21). Slopes: the same
+    for the derivative (the function is continuous, so the convolution's derivative is the
+    convolution of its derivative).
+
+    Parameters
+    ----------
+    lo, hi : ndarray, (P,)
+        Ends of the pieces [m], increasing, not overlapping.
+    rows : ndarray, (P, 4, n)
+        Hermite coefficients ``[y_a, h m_a, y_b, h m_b]`` of each piece (``h = hi - lo``).
+    characteristic_length_m : float
+        ``L`` [m].
+    targets_m : ndarray, (m,)
+        Load positions [m], increasing.
+
+    Returns
+    -------
+    values, slopes : ndarray, (m, n)
+        The spread function [-] and its slope [1/m].
+    """
+    length = float(characteristic_length_m)
     xi, wi = np.polynomial.legendre.leggauss(HERMITE_GAUSS_POINTS)
     targets = np.asarray(targets_m, dtype=float)
-    out_v = np.zeros((targets.size, values.shape[1]))
+    out_v = np.zeros((targets.size, rows.shape[2]))
     out_d = np.zeros_like(out_v)
     for i in range(0, targets.size, chunk):
         s = targets[i : i + chunk]

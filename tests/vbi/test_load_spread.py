@@ -185,13 +185,14 @@ def _scenario(track: dict, vehicle: dict | None = None, sensors: dict | None = N
     }
 
 
-def _static_sensor(data: dict, name: str = "gauge") -> float:
+def _static_sensor(data: dict, quantity: str = "displacement", unit: str = "m") -> float:
+    """The gauge's ``quantity`` [``unit``] in the Diagram's static equilibrium at t = 0."""
     model = build_coupled_model(scenario_from_dict(data))
     context = model.diagram.CreateDefaultContext()
     static_equilibrium(model, context)
-    port = model.logged["bridge_displacement"]
+    port = model.logged[f"bridge_{quantity}"]
     value = port.port.Eval(port.port.get_system().GetMyContextFromRoot(context))
-    return float(value[port.columns.index(f"bridge_{name}_displacement_m")])
+    return float(value[port.columns.index(f"bridge_gauge_{quantity}_{unit}")])
 
 
 @pytest.mark.parametrize("route", ["moving_force", "sprung_mass"])
@@ -266,15 +267,6 @@ def test_tabulated_shapes_spread_as_the_closed_form_of_the_same_beam():
     assert err < 1.1e-7
 
 
-def _static_moment(data: dict, name: str = "gauge") -> float:
-    model = build_coupled_model(scenario_from_dict(data))
-    context = model.diagram.CreateDefaultContext()
-    static_equilibrium(model, context)
-    port = model.logged["bridge_moment"]
-    value = port.port.Eval(port.port.get_system().GetMyContextFromRoot(context))
-    return float(value[port.columns.index(f"bridge_{name}_moment_Nm")])
-
-
 @pytest.mark.parametrize("route", ["moving_force", "sprung_mass"])
 def test_static_correction_spreads_its_influence_lines_as_the_modes(route):
     """With the static correction (mode-acceleration method) the moment at the gauge under a
@@ -296,7 +288,7 @@ def test_static_correction_spreads_its_influence_lines_as_the_modes(route):
         data["bridge"].update(
             n_modes=6, strain_fibre_m={"gauge": -0.32}, static_correction=correction
         )
-        errors[correction] = abs(_static_moment(data) / ref - 1)
+        errors[correction] = abs(_static_sensor(data, "moment", "Nm") / ref - 1)
     print(f"{route}: moment error with the correction {errors[True]:.1e}, modes alone "
           f"{errors[False]:.1e}")  # fmt: skip
     # measured 1.1e-8 with the correction, both routes (the spread tables of the lines and of

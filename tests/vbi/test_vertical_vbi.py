@@ -72,7 +72,7 @@ def _compare_at(old, new, states, t):
     perm = _permutation(new)
     c_old, c_new = old.diagram.CreateDefaultContext(), new.diagram.CreateDefaultContext()
     worst = 0.0
-    ports = {}
+    diff, size = {}, {}
     for x in states:
         c_old.SetTime(t)
         c_new.SetTime(t)
@@ -85,7 +85,10 @@ def _compare_at(old, new, states, t):
             a = item.port.Eval(item.port.get_system().GetMyContextFromRoot(c_old))
             port = new.logged[key].port
             b = port.Eval(port.get_system().GetMyContextFromRoot(c_new))
-            ports[key] = max(ports.get(key, 0.0), float(np.max(np.abs(a - b), initial=0.0)))
+            diff[key] = max(diff.get(key, 0.0), float(np.max(np.abs(a - b), initial=0.0)))
+            size[key] = max(size.get(key, 0.0), float(np.max(np.abs(a), initial=0.0)))
+    # each port's largest difference relative to its largest value (0 for a port that is 0)
+    ports = {k: diff[k] / size[k] if size[k] > 0 else diff[k] for k in diff}
     return worst, ports
 
 
@@ -108,9 +111,12 @@ def test_fused_derivative_equals_three_system_diagram(case, lift_off):
         assert lifted > 0
     worst, ports = _compare_at(old, new, states, 0.4 * old.duration_s)
     print(f"{case}: derivative {worst:.1e} relative, ports {max(ports.values()):.1e}")
-    # the same operations in the same order: equal to the bit (asserted to 1e-12 relative)
+    # the same operations in the same order: equal to the bit (derivative asserted to 1e-12
+    # relative). The logged ports too with numpy's Haswell (and Zen) kernel; Prescott's sums
+    # a matrix-vector product in another order: measured 3.3e-17 relative (sprung_mass's
+    # bridge displacement, 2026-12-23), a fraction of one ulp; asserted to 1e-15 (4.5 eps)
     assert worst <= 1e-12
-    assert all(v == 0.0 for v in ports.values()), ports
+    assert max(ports.values()) <= 1e-15, ports
 
 
 def test_batch_outputs_equal_the_ports():
@@ -199,5 +205,6 @@ def test_fused_derivative_on_a_tabulated_bridge(tmp_path):
     new = build_coupled_model(sc)
     states = _random_states(old, np.random.default_rng(11), lift_off=False)
     worst, ports = _compare_at(old, new, states, 0.3 * old.duration_s)
+    print(f"modal table: derivative {worst:.1e} relative, ports {max(ports.values()):.1e}")
     assert worst <= 1e-12
-    assert all(v == 0.0 for v in ports.values()), ports
+    assert max(ports.values()) <= 1e-15, ports  # as in test_fused_derivative_equals_...

@@ -43,11 +43,21 @@ _STRAIN = re.compile(r"^bridge_(?P<name>.+)_strain$")
 
 
 def axle_positions(
-    offsets_m: ArrayLike, start_m: float, speed_mps: float, t: ArrayLike, shift_s: float = 0.0
+    offsets_m: ArrayLike,
+    start_m: float,
+    speed_mps: float,
+    t: ArrayLike,
+    shift_s: float = 0.0,
+    *,
+    direction: int = 1,
+    length_m: float = 0.0,
 ) -> NDArray[np.float64]:
-    """Positions [m] of the axles ``(n_t, n_axles)``: ``start + v (t - shift) - offset``."""
+    """Positions [m] of the axles ``(n_t, n_axles)``: ``s = start + v (t - shift) - offset``;
+    with ``direction = -1`` (``vehicle.direction``, entering at the far end of a bridge of
+    length ``length_m``) ``length - s``."""
     tt = np.asarray(t, dtype=float)[:, None] - shift_s
-    return start_m + speed_mps * tt - np.asarray(offsets_m, dtype=float)[None, :]
+    s = start_m + speed_mps * tt - np.asarray(offsets_m, dtype=float)[None, :]
+    return s if direction >= 0 else length_m - s
 
 
 def _offsets(scenario: Scenario, model: Any) -> np.ndarray | None:
@@ -202,7 +212,10 @@ def describe(
     pos = None
     if offsets is not None:
         v = scenario.vehicle.speed_mps
-        pos = axle_positions(offsets, scenario.vehicle.start_m, v, t, shift_s)
+        pos = axle_positions(
+            offsets, scenario.vehicle.start_m, v, t, shift_s,
+            direction=int(getattr(scenario.vehicle, "direction", 1)), length_m=length,
+        )  # fmt: skip
     out: dict[str, Any] = {"where": where(residual, pos, length)}
     gauges = _strain_gauges(scenario, residual, columns)
     if pos is None or len(gauges) < 3 or not spans:

@@ -19,8 +19,22 @@ suspension_change          vehicle.parameters.stiffness/damping_factor   (ranked
 bridge_properties          bridge.stiffness_factor, mass_factor, zeta    (factors: 5 starts)
 vehicle_mass               vehicle.parameters.body_mass_factor           (ranked by the fit)
 axle_loads                 vehicle.loads_N (moving forces), per passage  (ranked by the fit)
+                           or vehicle.group_load_factors per group
+supports                   bridge.kind = span_line: support_fixity,      (fixity: 3 starts)
+                           continuity_fixity, support_vertical_stiffness
+load_spread                track.load_spread_m                           (ranked by the fit)
 sensor                     sensors.gain, sensors.delay_s                 ratio on one channel
 =========================  ===========================================  ======================
+
+Supports (the declared bridge a ``simply_supported`` or ``span_line`` line of spans; its
+supports switch to ``span_line``, whose all-zero line is the simply supported one, the null):
+``fixity`` of the rotational springs to ground at every support, ``continuity`` fixity across
+every interior support (several spans), both fixity factors in [0, 0.99]; and the supports'
+vertical ``flexibility`` ``x = k_ref / k_v`` with ``k_ref = 48 EI / L^3`` (the shortest span's
+mid-span stiffness; 0 rigid). A declared value of these keys is the start, and the null.
+The supports and the load spread are candidates where a channel measures curvature (a
+``bridge_<sensor>_strain`` or ``_moment_Nm`` column): a deflection or an acceleration alone
+confounds them with the bridge stiffness.
 
 The sensor's gain is a factor on any declared gain (``[sensors] gain``) and its delay adds to
 any declared delay: the fitted values never replace what the user declared. The axle loads of
@@ -57,6 +71,8 @@ EFFECTS = (
     "bridge_properties",
     "vehicle_mass",
     "axle_loads",
+    "supports",
+    "load_spread",
     "sensor",
 )
 
@@ -272,6 +288,24 @@ def candidates(
                 lambda v, sc: {"vehicle.loads_N": [v["factor"] * f for f in sc.vehicle.loads_N]},
             )
         )
+    groups = list(scenario.vehicle.axle_groups) if scenario.vehicle.kind == "moving_force" else []
+    if groups:
+        out.append(_group_loads(groups))
+    # the supports and the load spread shape the moment line that strain gauges see; a
+    # deflection or acceleration alone confounds them with the bridge stiffness
+    curvature = any(_CURVATURE.match(dataset.channel(ch).model) for ch in channels)
+    if curvature:
+        out += _supports(scenario)
+    if curvature and scenario.bridge.kind in ("simply_supported", "span_line"):
+        spread = float(scenario.track.load_spread_m)
+        out.append(
+            Candidate(
+                "load_spread",
+                "",
+                (Parameter("length_m", 0.0, 2.0, spread, null=spread),),
+                lambda v, sc: {"track.load_spread_m": v["length_m"]},
+            )
+        )
     for what, lo, hi in (("stiffness", 0.3, 3.0), ("mass", 0.3, 3.0)):
         out.append(
             Candidate(
@@ -312,6 +346,82 @@ def candidates(
             )
         )
     return sorted(out, key=lambda c: -c.prior)
+
+
+def _group_loads(groups: list[str]) -> Candidate:
+    """Axle-load factors per group and per passage, on any declared group factor."""
+
+    def overrides(v: dict[str, float], sc: Scenario) -> dict[str, Any]:
+        declared = dict(sc.vehicle.group_load_factors)
+        return {
+            "vehicle.group_load_factors": {
+                **declared,
+                **{g: float(declared.get(g, 1.0)) * v[f"factor_{g}"] for g in groups},
+            }
+        }
+
+    params = tuple(
+        Parameter(f"factor_{g}", 0.5, 2.0, 1.0, null=1.0, per_passage=True) for g in groups
+    )
+    return Candidate("axle_loads", "groups", params, overrides)
+
+
+_CURVATURE = re.compile(r"^bridge_.+_(strain|moment_Nm)$")
+
+#: screening starts of a fixity factor (a quarter, a half and nine tenths of rigid)
+FIXITY_STARTS = (0.25, 0.5, 0.9)
+
+
+def _supports(scenario: Scenario) -> list[Candidate]:
+    """Support fixity, continuity and vertical flexibility of a line of spans (module
+    docstring); none for other bridge kinds."""
+    b = scenario.bridge
+    if b.kind not in ("simply_supported", "span_line"):
+        return []
+    spans = list(b.spans_m)
+    ei = float(b.youngs_modulus_Pa) * float(b.second_moment_m4)
+    k_ref = 48.0 * ei / min(spans) ** 3
+    line = {"bridge.kind": "span_line"}
+
+    def declared(values: tuple[float, ...]) -> float:
+        return float(values[0]) if len(values) == 1 else 0.0
+
+    out = []
+    fix = declared(b.support_fixity) if b.kind == "span_line" else 0.0
+    out.append(
+        Candidate(
+            "supports",
+            "fixity",
+            (Parameter("fixity", 0.0, 0.99, fix, null=fix, starts=FIXITY_STARTS),),
+            lambda v, sc: {**line, "bridge.support_fixity": [v["fixity"]]},
+        )
+    )
+    if len(spans) > 1:
+        cont = declared(b.continuity_fixity) if b.kind == "span_line" else 0.0
+        out.append(
+            Candidate(
+                "supports",
+                "continuity",
+                (Parameter("fixity", 0.0, 0.99, cont, null=cont, starts=FIXITY_STARTS),),
+                lambda v, sc: {**line, "bridge.continuity_fixity": [v["fixity"]]},
+            )
+        )
+    kv = b.support_vertical_stiffness_N_per_m if b.kind == "span_line" else ()
+    flex = k_ref / float(kv[0]) if len(kv) == 1 else 0.0
+
+    def vertical(v: dict[str, float], sc: Scenario) -> dict[str, Any]:
+        x = v["flexibility"]
+        return {**line, "bridge.support_vertical_stiffness_N_per_m": [k_ref / x]} if x > 0 else line
+
+    out.append(
+        Candidate(
+            "supports",
+            "vertical",
+            (Parameter("flexibility", 0.0, 10.0, flex, null=flex),),
+            vertical,
+        )
+    )
+    return out
 
 
 def _sensor_overrides(sc: Scenario, col: str, gain: float, delay_s: float) -> dict[str, Any]:

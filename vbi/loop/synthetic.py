@@ -378,6 +378,35 @@ def moving_force_scenario(
     return sc
 
 
+def strain_line_scenario() -> dict[str, Any]:
+    """A declared model of strain-gauge datasets: :func:`moving_force_scenario` at 512 Hz on
+    three independent simply supported 6 m spans of a plate girder (I = 8e-4 m^4, 300 kg/m,
+    12 modes, static correction), 50 and 70 kN axles, gauges 0.3 m below the neutral axis at
+    7, 9 and 11 m (the middle span; :data:`STRAIN_CHANNELS`, noise 1e-6)."""
+    sc = moving_force_scenario(rate_hz=512.0)
+    sc["bridge"].update(
+        {
+            "spans_m": [6.0, 6.0, 6.0],
+            "second_moment_m4": 8e-4,
+            "mass_per_length_kg_per_m": 300.0,
+            "n_modes": 12,
+            "sensors_m": {"a": 7.0, "b": 9.0, "c": 11.0},
+            "strain_fibre_m": {"a": -0.3, "b": -0.3, "c": -0.3},
+            "static_correction": True,
+        }
+    )
+    sc["vehicle"]["loads_N"] = [5e4, 5e4, 7e4, 7e4]
+    return sc
+
+
+#: channels of :func:`strain_line_scenario`: bottom-fibre strain at three gauges, noise 1e-6
+STRAIN_CHANNELS = (
+    ("ea", "bridge_a_strain", 1e-6),
+    ("eb", "bridge_b_strain", 1e-6),
+    ("ec", "bridge_c_strain", 1e-6),
+)
+
+
 def shifted_moving_force_dataset(
     root: str | Path,
     shifts_s: Sequence[float],
@@ -387,11 +416,13 @@ def shifted_moving_force_dataset(
     truth: Mapping[str, Any] | None = None,
     scenario: Mapping[str, Any] | None = None,
     per_passage: Sequence[Mapping[str, Any]] | None = None,
+    channels: Sequence[tuple[str, str, float]] = MOVING_FORCE_CHANNELS,
 ) -> Path:
     """A dataset of :func:`moving_force_scenario` whose records are cut by hand: in passage
     ``i`` the train arrives ``shifts_s[i]`` [s] later than the declared model says (simulated
     from ``start_m - v shift``, declared at ``start_m``), with the ``truth`` effects,
-    ``per_passage`` truth overrides and the noise of :data:`MOVING_FORCE_CHANNELS`."""
+    ``per_passage`` truth overrides and the ``channels`` (default
+    :data:`MOVING_FORCE_CHANNELS`)."""
     declared = dict(scenario or moving_force_scenario())
     start = float(declared["vehicle"]["start_m"])
     passages = [{"vehicle.speed_kmh": float(v)} for v in speeds_kmh]
@@ -405,7 +436,7 @@ def shifted_moving_force_dataset(
         root,
         scenario=declared,
         passages=passages,
-        channels=MOVING_FORCE_CHANNELS,
+        channels=channels,
         truth=truth,
         truth_per_passage=per,
         seed=seed,

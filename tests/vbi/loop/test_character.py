@@ -35,6 +35,9 @@ def _train(t):
 def test_axle_positions_from_start_speed_offsets_and_shift():
     x = axle_positions([0.0, 2.5], -10.0, 20.0, [0.0, 1.0], shift_s=0.25)
     assert x == pytest.approx(np.array([[-15.0, -17.5], [5.0, 2.5]]), abs=1e-12)
+    # entering at the far end of a 25 m bridge (vehicle.direction = -1): s = 25 - that
+    back = axle_positions([0.0, 2.5], -10.0, 20.0, [0.0, 1.0], 0.25, direction=-1, length_m=25)
+    assert back == pytest.approx(25.0 - x, abs=1e-12)
 
 
 def test_simply_supported_moments_are_allowed_and_a_gauge_gain_is_not():

@@ -12,7 +12,7 @@ import pytest
 
 from vbi.cli import main
 from vbi.loop.driver import run_loop
-from vbi.loop.synthetic import moving_force_scenario
+from vbi.loop.synthetic import STRAIN_CHANNELS, moving_force_scenario, strain_line_scenario
 from vbi.loop.synthetic import shifted_moving_force_dataset as shifted_dataset
 
 COL = "bridge_b_displacement_m"
@@ -82,3 +82,30 @@ def test_axle_loads_per_passage_are_found_and_held_out_by_channel(tmp_path):
             assert v["parameters"]["factor"] == pytest.approx(factors[p], rel=1e-3), (p, ch)
             assert v["held_out"] < 0.01  # measured <= 0.0022; declared model: 0.1 to 0.15
     assert report.error_after["all"] < 0.05 * report.error_before["all"]  # measured 0.010x
+
+
+@pytest.mark.slow
+def test_continuity_over_the_supports_is_found_from_strain_gauges(tmp_path):
+    # declared: three independent simply supported 6 m spans, gauges in the middle one; the
+    # records' spans are joined across the supports (span_line, continuity fixity 0.5),
+    # windows shifted +0.06 and -0.04 s. Measured (2026-12-23): e_all 0.984 before (the
+    # hogging while axles are in the next spans); screening: continuity explains 1.000,
+    # support fixity 0.573, per-passage axle loads 0.560, a gauge gain 0.27 at most; fitted
+    # fixity 0.49967 (0.07 %), e_all 0.984 -> 0.0029, shifts +0.05999 / -0.03994 s; 34
+    # simulations
+    root = shifted_dataset(
+        tmp_path / "C",
+        (0.06, -0.04),
+        speeds_kmh=(72.0, 60.0),
+        seed=5,
+        truth={"bridge.kind": "span_line", "bridge.continuity_fixity": [0.5]},
+        scenario=strain_line_scenario(),
+        channels=STRAIN_CHANNELS,
+    )
+    report = run_loop(root, workers=2, max_effects=1)
+    first = report.effects[0]
+    assert (first.candidate.effect, first.candidate.target) == ("supports", "continuity")
+    assert first.parameters["fixity"] == pytest.approx(0.5, rel=0.10)  # the issue's 10 %
+    assert report.time_shift_s["pass_1"] == pytest.approx(0.06, abs=1 / 512)
+    assert report.time_shift_s["pass_2"] == pytest.approx(-0.04, abs=1 / 512)
+    assert report.error_after["all"] < 0.3 * report.error_before["all"]  # measured 0.003x

@@ -10,7 +10,9 @@ since one step from its null value cannot see a shifted resonance), fits the bes
 
 1. its fit lowers the error of passages it was not fitted on (leave one passage out: the shared
    parameters fitted on the other passages, only the held-out passage's own parameters, such as
-   a wheel's phase, fitted on it);
+   a wheel's phase, fitted on it); an effect with only per-passage parameters (axle-load
+   factors), which leaving a passage out cannot test, must lower the error of channels left
+   out instead (fitted on the passage's other channels, :mod:`vbi.loop.holdout`);
 2. a parameter with a null value is away from it by more than twice its uncertainty;
 3. the improvement exceeds what clean data shows by chance: the largest improvement any screened
    candidate makes on clean synthetic passages (the current model plus fresh sensor-noise draws
@@ -496,8 +498,9 @@ def _try(
             gain,
         )
     held_channels = effect_holdout(obj, c, passages, res)
-    if held_channels:
-        # per-passage parameters: the channels scored with them fitted on the others
+    if held_channels and all(own is not None for _, own in ent):
+        # only per-passage parameters (leaving a passage out tests nothing shared): the
+        # channels scored with them fitted on the passage's other channels must improve
         now = {r.passage: r for r in current.residuals}
         pairs = [
             (now[p].channels[ch].error_sq(form), v["held_out"] ** 2)

@@ -18,10 +18,16 @@ since one step from its null value cannot see a shifted resonance), fits the bes
    practical size.
 
 It then adds the effect to the model and looks for the next one; it stops when none passes or
-the error is at the level of clean data. The verdict is ``clean`` (nothing added and the
-declared model explains the records), ``explained`` (effects added, the error at the level of
-clean data) or ``unexplained`` (a residual remains: its channels, bands, lines and whether they
-scale with speed are listed).
+the error is at the level of clean data. The verdict follows the calibration (issue 21): the
+*clean-data level* is the ``clean_quantile`` quantile (95 %) of the same error measure on clean
+synthetic passages of the current model (time form: the model plus sensor noise only; whittle
+form: fresh profile draws plus noise, against the model's expected spectrum), per dataset and
+form. The verdict is ``clean`` (nothing added and ``e_all`` before within the declared model's
+clean-data level), ``explained`` (effects added, and ``e_all`` after within the final model's
+clean-data level, or above it with no structure left: no line family, no impulsive channel, no
+broadband ratio) or ``unexplained`` (anything else: what the signature stage saw of the
+remaining residual is listed: lines with their channels and whether they scale with speed,
+impulsive channels, channels above the clean level with their worst band).
 """
 
 from __future__ import annotations
@@ -45,6 +51,7 @@ from vbi.loop.holdout import effect_holdout, shift_holdout
 from vbi.loop.passages import Job, PassageSimulator
 from vbi.loop.residual import PassageResidual, combined_error
 from vbi.loop.signatures import Signatures, compute_signatures
+from vbi.loop.whittle import SMOOTH_BINS, level_resolution
 from vbi.overrides import apply_overrides
 from vbi.scenario import Scenario, load_scenario
 from vbi.systems.linear_vehicle import LinearVehicleModel
@@ -120,6 +127,13 @@ class LoopReport:
             ],
         }
 
+    #: the quantile of the clean-data errors that sets the clean-data level
+    clean_quantile: float = 0.95
+    #: the clean-data level of the declared model (``clean_error`` is the final model's)
+    clean_error_before: float = math.nan
+    #: whittle form: ``(sd, smallest detectable change)`` of the signal's power level [dB]
+    resolution_db: tuple[float, float] | None = None
+
     def findings(self) -> dict[str, Any]:
         """The ``findings.json`` document."""
         return {
@@ -144,6 +158,13 @@ class LoopReport:
             "error_definition": ERROR_DEFINITION[self.form],
             "threshold": self.threshold,
             "false_addition_rate": self.false_addition_rate,
+            "clean_quantile": self.clean_quantile,
+            "clean_error_before": self.clean_error_before,
+            "clean_error_after": self.clean_error,
+            "resolution_db": None
+            if self.resolution_db is None
+            else {"sd": self.resolution_db[0], "detectable": self.resolution_db[1]},
+            "expected_spectrum": EXPECTED_SPECTRUM.get(self.form, ""),
             "simulations": self.simulations,
             "time_shift_s": self.time_shift_s,
             "time_shift_max_s": self.time_shift_max_s,
@@ -159,11 +180,27 @@ ERROR_DEFINITION = {
     "spectral": "e^2 = sum_b (sqrt(P_m - P_noise) - sqrt(P_s))^2 / sum_b (P_m - P_noise) over "
     "third-octave band powers per channel and all passages; 'all' = sqrt(mean over channels "
     "of e^2)",
+    "whittle": "e^2 = mean_k 2 (x_k - 1 - log x_k) - 2 gamma, x_k = I_k / S_k the Hann-tapered "
+    "periodogram of the record over the model's expected spectrum (every other ordinate where "
+    "the record is above its noise), per channel over all passages; about (log of the power "
+    "ratio)^2; 'all' = sqrt(mean over channels of e^2)",
+}
+
+#: where the model's expected spectrum comes from, per form (the same for every channel)
+EXPECTED_SPECTRUM = {
+    "whittle": "ensemble: the mean of the model's periodograms over profile draws (fixed "
+    f"seeds), smoothed over {2 * SMOOTH_BINS + 1} Fourier frequencies, plus the white noise "
+    "spectrum; every channel",
 }
 
 
 def _speeds(ds: Dataset, sim: PassageSimulator) -> dict[str, float]:
     return {p.name: sim.scenario_for(Job(i)).vehicle.speed_mps for i, p in enumerate(ds.passages)}
+
+
+#: the chance threshold in units of one candidate's chance improvement: ``chi^2_1``'s 99 %
+#: quantile (the largest of about ten candidates' on a clean draw), times the margin
+CHANCE_CHI2 = 6.63
 
 
 def _wheel_radius(scenario: Scenario) -> float:
@@ -176,6 +213,10 @@ def _wheel_radius(scenario: Scenario) -> float:
 
 def _errors(residuals: list[PassageResidual], form: str) -> dict[str, float]:
     return {k: float(v) for k, v in combined_error(residuals, form).items()}
+
+
+#: clean profile draws of the calibration in the profile-unknown forms
+CLEAN_PROFILE_DRAWS = 8
 
 
 class _Calibration:
@@ -205,23 +246,25 @@ class _Calibration:
                                                                  obj.cutoffs[c], r))  # fmt: skip
                 out.append(np.concatenate(parts))
             return out
-        # unknown profile: fresh irregularity draws of the current model, with noise
+        # unknown profile: fresh irregularity draws of the current model (other seeds than the
+        # whittle form's ensemble), with noise, against the current model
         sim = obj.sim
-        k = max(2, min(self.draws, 6))
+        k = max(2, min(self.draws, CLEAN_PROFILE_DRAWS))
+        passages = list(range(len(ds.passages)))
         for d in range(k):
             seed = int(sim.scenario.irregularity.seed) + 7919 * (d + 1)
-            jobs = [Job(i, (("irregularity.seed", seed),)) for i in range(len(ds.passages))]
+            jobs = [Job(i, (("irregularity.seed", seed),)) for i in passages]
             data = sim.run(jobs)
-            res = []
-            for i, (p, dd) in enumerate(zip(ds.passages, data, strict=True)):
+            frames = []
+            for p, dd in zip(ds.passages, data, strict=True):
                 t = p.data.index.to_numpy(float)
                 fake = {}
                 for c in obj.channels:
                     col = obj.columns[c]
                     y = np.interp(t, dd.index.to_numpy(float), dd[col].to_numpy(float))
                     fake[c] = y + obj.noise[c] * self.rng.standard_normal(t.size)
-                frame = band_limit(pd.DataFrame(fake, index=p.data.index), obj.cutoffs)
-                res.append(obj.compare(i, frame, self.base.data[i]))
+                frames.append(band_limit(pd.DataFrame(fake, index=p.data.index), obj.cutoffs))
+            res = obj.residuals(self.base.data, passages, measured=frames)
             out.append(obj.vector(res))
             self.residual_sets.append(res)
         return out
@@ -242,8 +285,8 @@ class _Calibration:
 
     def clean_errors(self) -> np.ndarray:
         """``e_all^2`` (the report's error) of each clean draw against the current model."""
-        if self.obj.form == "spectral":
-            return np.array([_errors(res, "spectral")["all"] ** 2 for res in self.residual_sets])
+        if self.obj.form != "time":
+            return np.array([_errors(res, self.obj.form)["all"] ** 2 for res in self.residual_sets])
         return np.array([float(v @ v) for v in self.vectors]) - self._noise_floor()
 
     def _noise_floor(self) -> float:
@@ -290,6 +333,8 @@ def run_loop(
     min_improvement: float = 0.02,
     seed: int = 0,
     screen_enough: float = 0.9,
+    clean_quantile: float = 0.95,
+    form: str | None = None,
     log: Callable[[str], None] | None = None,
 ) -> LoopReport:
     """Run the measured-data loop on ``dataset`` (a folder or a loaded :class:`Dataset`).
@@ -316,13 +361,27 @@ def run_loop(
         Screening (in the order of the signatures' ranking) stops at a candidate whose
         Gauss-Newton step explains this fraction of the residual: no other can explain more
         than the rest.
+    clean_quantile : float
+        Quantile of the clean-data errors that sets the clean-data level of the verdict.
+    form : {"time", "whittle", "spectral"}, optional
+        The comparison (default ``"time"`` with the track profile known, ``"whittle"`` with
+        only its PSD declared; ``"spectral"``, third-octave band powers, on request).
     log : callable, optional
         Receives one line per step (progress).
     """
     say = log or (lambda _msg: None)
     ds = dataset if isinstance(dataset, Dataset) else load_dataset(dataset)
     scenario = load_scenario(ds.scenario)
-    form = "spectral" if scenario.irregularity.kind == "psd" else "time"
+    unknown = scenario.irregularity.kind == "psd"
+    form = form or ("whittle" if unknown else "time")
+    if form not in ERROR_DEFINITION or (form == "time") == unknown:
+        allowed = "'whittle' or 'spectral'" if unknown else "'time'"
+        raise ValueError(
+            f"form = {form!r}: allowed {allowed} (the track profile is "
+            f"{'unknown' if unknown else 'known'})"
+        )
+    if not 0.5 <= clean_quantile < 1.0:
+        raise ValueError(f"clean_quantile = {clean_quantile!r}: allowed 0.5 <= q < 1")
     n_workers = workers or os.cpu_count() or 1
     sim = PassageSimulator(scenario, ds, workers=n_workers)
     sim.check()  # every passage can run, before the first simulation
@@ -345,15 +404,31 @@ def run_loop(
         rejected: list[Rejected] = []
         current = base
         threshold, false_rate, clean_err = 0.0, 0.0, 0.0
+        clean_before = math.nan
         radius = _wheel_radius(scenario)
+        resolution = None
         for round_ in range(max_effects + 1):
             cal = _Calibration(obj, current, rng, calibration_draws)
             clean_e2 = cal.clean_errors()
-            clean_err = float(np.sqrt(max(np.quantile(clean_e2, 0.95), 0.0)))
+            clean_err = float(np.sqrt(max(np.quantile(clean_e2, clean_quantile), 0.0)))
+            if round_ == 0:
+                clean_before = clean_err
+            if round_ == 0 and form == "whittle":
+                z = math.sqrt(margin * CHANCE_CHI2)
+                gate = float(np.quantile(clean_e2, clean_quantile) - np.mean(clean_e2))
+                resolution = level_resolution(base.residuals, z, gate)
+                note(
+                    f"whittle form: power level resolved to {resolution[0]:.3g} dB (sd); "
+                    f"smallest level change the loop claims {resolution[1]:.3g} dB"
+                )
             e_now = _errors(current.residuals, form)["all"]
+            note(
+                f"clean-data level ({100 * clean_quantile:g} % of {clean_e2.size} clean draws): "
+                f"{clean_err:.4g}"
+            )
             if round_ == max_effects:
                 break
-            if e_now <= max(clean_err, min_improvement):
+            if e_now <= clean_err:
                 note(f"e_all = {e_now:.4g} is at the level of clean data ({clean_err:.3g})")
                 break
             sig = compute_signatures(current.residuals, _speeds(ds, sim), radius, form=form)
@@ -401,17 +476,18 @@ def run_loop(
             )
         error_after = _errors(current.residuals, form)
         by_passage_after = {r.passage: _errors([r], form) for r in current.residuals}
-        ok = max(1.5 * clean_err, min_improvement, 0.1)
-        if not accepted and error_before["all"] <= ok:
-            verdict = "clean"
-        elif accepted and error_after["all"] <= ok:
+        remaining = _remaining(current.residuals, _speeds(ds, sim), radius, form, clean_err)
+        structured = [u for u in remaining if u["kind"] != "broadband"]
+        if not accepted:
+            verdict = "clean" if error_before["all"] <= clean_before else "unexplained"
+        elif error_after["all"] <= clean_err or not structured:
             verdict = "explained"
         else:
             verdict = "unexplained"
-        unexplained = (
-            []
-            if verdict != "unexplained"
-            else _remaining(current.residuals, _speeds(ds, sim), radius, form, ok)
+        unexplained = [] if verdict != "unexplained" else remaining
+        note(
+            f"verdict: {verdict} (e_all {error_before['all']:.4g} -> {error_after['all']:.4g}; "
+            f"clean-data level {clean_before:.4g} -> {clean_err:.4g})"
         )
         character = {}
         if verdict == "unexplained" and form == "time":
@@ -420,7 +496,6 @@ def run_loop(
                 character[r.passage] = describe(
                     r, sc_p, vehicle_model(sc_p), ds.model_columns, obj.shift_s[p], obj.noise
                 )
-        note(f"verdict: {verdict}")
         return LoopReport(
             dataset=ds,
             scenario=scenario,
@@ -445,6 +520,9 @@ def run_loop(
             time_shift_max_s=obj.shift_bound_s,
             shift_held_out=shift_holdout(obj, current, passages),
             character=character,
+            clean_quantile=clean_quantile,
+            clean_error_before=clean_before,
+            resolution_db=resolution,
         )
     finally:
         sim.close()
@@ -585,10 +663,29 @@ def _remaining(
     form: str,
     ok: float,
 ) -> list[dict[str, Any]]:
-    """What remains: per channel with a large error, its worst bands and lines."""
+    """What the signature stage sees in the residual: its line families (channels, frequency,
+    whether they scale with speed), impulsive channels (``kind = "impulsive"``: kurtosis of
+    the residual, or of the record over the model's), and each channel whose error exceeds
+    ``ok`` with its worst band (``kind = "broadband"``)."""
     errors = _errors(residuals, form)
     sig: Signatures = compute_signatures(residuals, speeds, radius, form=form)
     out: list[dict[str, Any]] = []
+    for ch in sig.impulsive_channels:
+        imp = [i for i in sig.impulsiveness if i.channel == ch]
+        out.append(
+            {
+                "channel": ch,
+                "kind": "impulsive",
+                "excess_kurtosis": max(
+                    i.kurtosis_residual
+                    if form == "time"
+                    else i.kurtosis_measured - i.kurtosis_model
+                    for i in imp
+                ),
+                "passages": [i.passage for i in imp if i.impulsive],
+                "scales_with_speed": None,
+            }
+        )
     for fam in sig.families:
         f = float(fam.frequency_hz)
         out.append(
@@ -598,6 +695,7 @@ def _remaining(
                 "frequency_hz": f,
                 "scales_with_speed": fam.kind == "wheel_order",
                 "kind": fam.kind,
+                "passages": list(fam.passages),
             }
         )
     for ch, e in errors.items():

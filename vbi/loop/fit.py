@@ -13,6 +13,12 @@ The residual vector ``r``:
   whose value for clean data is about the number of bands, so that low bands of few degrees
   of freedom, where one draw of the profile scatters most, weigh least.
 
+- whittle form (unknown profile, :mod:`vbi.loop.whittle`): ``r = r_k / sqrt(C M_c)`` for every
+  used periodogram ordinate ``k`` of every passage, ``r_k`` the signed root of its Whittle
+  deviance against the expected spectrum of ``K`` profile draws of the model (each parameter
+  vector simulates ``K`` jobs per passage, with the same ``K`` seeds), ``M_c`` the ordinates
+  of channel ``c`` in the fit: ``|r|^2 = mean_c (e_c^2 + 2 gamma)``.
+
 Before any residual, measured and model alike are low-passed to the compared band
 (:mod:`vbi.loop.band`, ``[[channel]] lowpass_hz``), and in the time form each passage's model
 is shifted by its registered arrival time (:mod:`vbi.loop.registration`, :meth:`Objective.
@@ -48,8 +54,13 @@ from vbi.loop.effects import Candidate, expand, layout
 from vbi.loop.passages import Job, PassageSimulator
 from vbi.loop.registration import Registration, model_on_times, register
 from vbi.loop.residual import PassageResidual, passage_residual
+from vbi.loop.whittle import CLEAN_DEVIANCE, whittle_residual
 
-FORMS = ("time", "spectral")
+FORMS = ("time", "spectral", "whittle")
+#: profile draws of the model's expected spectrum in the whittle form
+WHITTLE_DRAWS = 3
+#: seed step between the ensemble's profile draws (a prime; the calibration uses another)
+ENSEMBLE_SEED_STEP = 104729
 
 
 @dataclass
@@ -102,13 +113,19 @@ class Objective:
     Parameters
     ----------
     simulator : PassageSimulator
-    form : {"time", "spectral"}
+    form : {"time", "spectral", "whittle"}
+    draws : int
+        ``K``, profile draws of the expected spectrum (whittle form).
     """
 
-    def __init__(self, simulator: PassageSimulator, form: str) -> None:
+    def __init__(self, simulator: PassageSimulator, form: str, draws: int = WHITTLE_DRAWS) -> None:
         if form not in FORMS:
             raise ValueError(f"form = {form!r}: allowed {FORMS}")
         self.sim, self.form = simulator, form
+        #: simulations per passage of one parameter vector
+        self.jobs_per_passage = int(draws) if form == "whittle" else 1
+        seed = int(getattr(simulator.scenario.irregularity, "seed", 0) or 0)
+        self.seeds = [seed + ENSEMBLE_SEED_STEP * d for d in range(self.jobs_per_passage)]
         ds: Dataset = simulator.dataset
         self.dataset = ds
         self.columns = ds.model_columns
@@ -131,6 +148,8 @@ class Objective:
         self.noise_floor = (
             float(np.mean([self.noise[c] ** 2 / power[c] for c in self.channels]))
             if form == "time"
+            else CLEAN_DEVIANCE
+            if form == "whittle"
             else 0.0
         )
 
@@ -141,12 +160,14 @@ class Objective:
         values = expand(candidate, x, n) if candidate is not None else None
         out = []
         for p in passages:
-            if candidate is None:
-                out.append(Job(p))
+            ov: dict = {}
+            if candidate is not None:
+                ov = dict(candidate.overrides(values[p], self.sim.scenario_for(Job(p))))
+            items = tuple(sorted(ov.items(), key=lambda kv: kv[0]))
+            if self.form != "whittle":
+                out.append(Job(p, items))
                 continue
-            base = self.sim.scenario_for(Job(p))
-            ov = candidate.overrides(values[p], base)
-            out.append(Job(p, tuple(sorted(ov.items(), key=lambda kv: kv[0]))))
+            out += [Job(p, (*items, ("irregularity.seed", s))) for s in self.seeds]
         return out
 
     # ------------------------------------------------------------------ band and shift
@@ -220,8 +241,30 @@ class Objective:
             passage=self.dataset.passages[p].name,
         )
 
-    def residuals(self, data: Sequence[pd.DataFrame], passages) -> list[PassageResidual]:
-        return [self.compare(p, self.measured[p], d) for p, d in zip(passages, data, strict=True)]
+    def residuals(
+        self,
+        data: Sequence[pd.DataFrame],
+        passages,
+        measured: Sequence[pd.DataFrame] | None = None,
+    ) -> list[PassageResidual]:
+        """Residuals of the simulated ``data`` (:attr:`jobs_per_passage` frames per passage,
+        in the order of :meth:`jobs`) against the records (in the compared band) or the
+        ``measured`` ones."""
+        passages = list(passages)
+        records = measured or [self.measured[p] for p in passages]
+        if self.form == "whittle":
+            k = self.jobs_per_passage
+            return [
+                whittle_residual(
+                    rec,
+                    [self.on_record(p, d) for d in data[i * k : (i + 1) * k]],
+                    self.columns,
+                    self.noise,
+                    passage=self.dataset.passages[p].name,
+                )
+                for i, (p, rec) in enumerate(zip(passages, records, strict=True))
+            ]
+        return [self.compare(p, rec, d) for p, d, rec in zip(passages, data, records, strict=True)]
 
     def vector(self, residuals: Sequence[PassageResidual]) -> np.ndarray:
         """The weighted residual vector of ``residuals`` (module docstring)."""
@@ -235,6 +278,14 @@ class Objective:
                 for c in self.channels:
                     w = 1.0 / np.sqrt(n_ch * counts[c] * self.power[c])
                     parts.append(w * (m[c].to_numpy(float) - s[c].to_numpy(float)))
+        elif self.form == "whittle":
+            counts = {
+                c: sum(r.channels[c].whittle.n_ordinates for r in residuals) for c in self.channels
+            }
+            for r in residuals:
+                for c in self.channels:
+                    w = 1.0 / np.sqrt(n_ch * max(counts[c], 1))
+                    parts.append(w * r.channels[c].whittle.residuals)
         else:
             # each band's sqrt-power difference over its sampling scatter: a Welch band power
             # of nu degrees of freedom scatters as P chi2_nu / nu, so sqrt(P) has variance
@@ -256,6 +307,10 @@ class Objective:
         """Entries of each passage in :meth:`vector`."""
         if self.form == "time":
             return [sum(r.channels[c].n_samples for c in self.channels) for r in residuals]
+        if self.form == "whittle":
+            return [
+                sum(r.channels[c].whittle.n_ordinates for c in self.channels) for r in residuals
+            ]
         return [sum(len(r.channels[c].bands) for c in self.channels) for r in residuals]
 
     def evaluate(
@@ -287,16 +342,19 @@ class Objective:
             owners.append(affected)
         data = self.sim.run(jobs)
         # the unperturbed data, to splice the passages a parameter does not touch
+        m = self.jobs_per_passage
         base = self.sim.run(self.jobs(candidate, x, passages))
         jac = np.zeros((r0.size, len(entries)))
         k = 0
         for i, affected in enumerate(owners):
-            chunk = data[k : k + len(affected)]
-            k += len(affected)
+            chunk = data[k : k + m * len(affected)]
+            k += m * len(affected)
             if not affected:
                 continue
-            by_p = dict(zip(affected, chunk, strict=True))
-            merged = [by_p.get(p, b) for p, b in zip(passages, base, strict=True)]
+            by_p = {p: chunk[j * m : (j + 1) * m] for j, p in enumerate(affected)}
+            merged = [
+                d for j, p in enumerate(passages) for d in by_p.get(p, base[j * m : (j + 1) * m])
+            ]
             r = self.vector(self.residuals(merged, passages))
             jac[:, i] = (r - r0) / steps[i]
         return jac
@@ -340,7 +398,7 @@ def best_start(
         return x0, obj.evaluate(candidate, x0, passages)
     jobs = [j for x in trials for j in obj.jobs(candidate, x, passages)]
     data = obj.sim.run(jobs)
-    k = len(passages)
+    k = len(passages) * obj.jobs_per_passage
     best = None
     for t, x in enumerate(trials):
         chunk = list(data[t * k : (t + 1) * k])

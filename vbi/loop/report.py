@@ -211,8 +211,15 @@ def markdown(report: LoopReport, figures: dict[str, str]) -> str:
         f"The largest improvement of |r|² that a screened candidate makes on clean synthetic "
         f"passages (the model plus fresh noise draws), times the margin: {report.threshold:.3g}; "
         f"measured false-addition rate on those draws: {report.false_addition_rate:.3g}; "
-        f"error of clean data (95 %): {report.clean_error:.3g}.",
+        f"error of clean data ({100 * report.clean_quantile:g} %): "
+        f"{report.clean_error_before:.3g} (declared model), {report.clean_error:.3g} (final).",
     ]
+    if report.resolution_db is not None:
+        out.append(
+            f"Power level resolved to {report.resolution_db[0]:.3g} dB (sd, Fisher information "
+            f"of the periodogram ordinates); smallest change the acceptance can claim "
+            f"{report.resolution_db[1]:.3g} dB."
+        )
     if report.unexplained:
         out += ["", "## Unexplained", ""]
         for u in report.unexplained:

@@ -48,6 +48,7 @@ import difflib
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -73,7 +74,7 @@ __all__ = [
     "welch_psd",
 ]
 
-FORMS = ("time", "spectral")
+FORMS = ("time", "spectral", "whittle")
 _G = 10.0**0.3  # IEC 61260 base-10 octave ratio
 
 
@@ -388,6 +389,9 @@ class ChannelResidual:
         :func:`band_table` of measured against model.
     spectral_mismatch, spectral_power : float
         ``sum_b (sqrt(P_m') - sqrt(P_s))^2`` and ``sum_b P_m'`` [unit^2].
+    whittle : vbi.loop.whittle.WhittleTerms or None
+        The periodogram's Whittle terms against an ensemble of model draws (the
+        profile-unknown form, :func:`vbi.loop.whittle.whittle_residual`); None otherwise.
     """
 
     channel: str
@@ -407,6 +411,7 @@ class ChannelResidual:
     bands: pd.DataFrame
     spectral_mismatch: float
     spectral_power: float
+    whittle: Any = None
 
     def _parts(self, form: str) -> tuple[float, float]:
         if form == "time":
@@ -414,6 +419,11 @@ class ChannelResidual:
             return self.residual_ms - s2, self.measured_ms - s2
         if form == "spectral":
             return self.spectral_mismatch, self.spectral_power
+        if form == "whittle":  # mean excess deviance per ordinate (per second: pooled by count)
+            w = self.whittle
+            if w is None or w.n_ordinates == 0:
+                return 0.0, 0.0
+            return w.excess_deviance / self.duration_s, w.n_ordinates / self.duration_s
         raise ValueError(f"form = {form!r}: allowed {', '.join(map(repr, FORMS))}")
 
     def error_sq(self, form: str = "time") -> float:

@@ -1,0 +1,414 @@
+"""The profile-unknown form on the periodogram's statistics (Whittle likelihood).
+
+With only the track's PSD declared, one profile draw of the model cannot be compared with the
+record sample by sample, nor band by band without the scatter of one draw (issue 21). The
+statistics of a spectrum are known instead: an ordinate of the (tapered) periodogram of a
+stationary series is, to first order, ``I_k = S_k E_k`` with ``E_k`` exponential of mean 1
+(``chi^2_2 / 2``), independent between ordinates two Fourier frequencies apart, about the
+expected spectrum ``S_k`` (Whittle 1953; Percival and Walden 1993, ch. 6). The log-likelihood
+of the record is then ``-sum_k (log S_k + I_k / S_k)``; its deviance from the saturated model
+(``S_k = I_k``) is a sum of terms
+
+    d_k = 2 (x_k - 1 - log x_k),      x_k = I_k / S_k,
+
+each a least-squares square once written as the signed root ``r_k = sign(x_k - 1) sqrt(d_k)``
+(smooth at ``x_k = 1``, where ``r_k ~ x_k - 1``), so the loop's Gauss-Newton screening and its
+bounded :func:`scipy.optimize.least_squares` fit (:mod:`vbi.loop.fit`) minimise the deviance,
+i.e. maximise the Whittle likelihood. For a clean record ``E[d_k] = 2 gamma`` (Euler's
+constant: ``E[log E_k] = -gamma``); a spectrum off by a factor ``a`` in every ordinate gives
+``E[d_k] = 2 gamma + 2 (a - 1 - log a)``, so the error of a channel
+
+    e^2 = mean_k d_k - E_clean[d_k]  ~  (log a)^2
+
+is the RMS log-spectral mismatch in nepers of power (``4.34 e`` dB).
+
+**Expected spectrum.** From an ensemble: the model's periodograms of ``K`` profile draws
+(fixed seeds, the same for every parameter vector: common random numbers keep the finite
+differences smooth), averaged and smoothed over ``2 m + 1`` Fourier frequencies, plus the
+white sensor-noise spectrum ``2 sigma^2 / fs``. This holds for every channel, the part that
+moves onto the bridge (non-stationary) as well as the vehicle's stationary response; the
+linearized Diagram (``vbi spectrum``) is not used.
+
+**The ensemble's own scatter.** ``S_k`` is estimated: a mean of ``K (2 m + 1)`` ordinates of
+``nu / 2`` independent ones' worth (adjacent ordinates of a Hann-tapered periodogram correlate,
+:func:`ensemble_dof`), so ``S_hat_k ~ S_k chi^2_nu / nu`` and the ratio ``u_k = I_k / S_hat_k``
+is ``F(2, nu)``-distributed, not exponential: ``E[1 / S_hat]`` exceeds ``1 / S`` by ``nu / (nu -
+2)`` (15 % for three draws), and the exponential likelihood would bias a fitted level by as
+much. The terms are therefore the ``F(2, nu)`` deviance
+
+    d_k = 2 [(nu / 2 + 1) log((nu + 2 u_k) / (nu + 2)) - log u_k],
+
+which tends to the exponential one as ``nu -> inf``, is 0 at ``u_k = 1`` and has its clean
+expectation :func:`clean_deviance` (``2 gamma`` for ``nu -> inf``).
+
+**Band.** Ordinates ``2, 4, ...`` below the Nyquist frequency where the record's smoothed
+periodogram is at least twice the noise spectrum (the signal above the noise), decided from
+the record alone, so that every model of a fit is judged on the same ordinates.
+
+**Resolution.** A level factor on the signal part, ``S_k = e^delta S_model,k + S_noise,k``,
+has Fisher information ``nu / (nu + 4) sum_k w_k^2`` with ``w_k = S_model,k / S_k`` (the
+information of the log-scale of ``F(2, nu)``; 1 per exponential ordinate): ``sd(delta) =
+sqrt((nu + 4) / (nu M_eff))``, ``M_eff = sum w^2`` over every channel and passage
+(:func:`level_resolution`).
+
+References
+----------
+Whittle, P. (1953) Estimation and information in stationary time series, Arkiv for Matematik
+2(5), 423-434. Percival, D.B., Walden, A.T. (1993) Spectral Analysis for Physical Applications,
+Cambridge University Press, ch. 6 (statistics of the tapered periodogram). McCullagh, P.,
+Nelder, J.A. (1989) Generalized Linear Models, 2nd ed., sec. 2.4 (deviance residuals).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
+from functools import lru_cache
+
+import numpy as np
+import pandas as pd
+from numpy.typing import ArrayLike, NDArray
+from scipy.integrate import quad
+from scipy.signal import get_window, periodogram
+
+from vbi.loop.residual import (
+    PassageResidual,
+    align,
+    band_table,
+    noise_psd,
+    passage_residual,
+    welch_psd,
+)
+
+__all__ = [
+    "CLEAN_DEVIANCE",
+    "WhittleTerms",
+    "clean_deviance",
+    "deviance",
+    "deviance_residuals",
+    "ensemble_dof",
+    "expected_spectrum",
+    "level_error_sq",
+    "level_resolution",
+    "tapered_periodogram",
+    "whittle_residual",
+    "whittle_terms",
+]
+
+#: ``E[2 (E - 1 - log E)]`` for ``E`` exponential of mean 1: ``2 gamma`` (Euler's constant)
+CLEAN_DEVIANCE = 2.0 * 0.5772156649015329
+#: half-width ``m`` of the smoothing of the ensemble spectrum [Fourier frequencies]
+SMOOTH_BINS = 1
+#: the record's smoothed periodogram over the noise spectrum above which an ordinate is used
+MIN_SIGNAL_TO_NOISE = 3.0
+
+
+def tapered_periodogram(x: ArrayLike, fs: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """One-sided Hann-tapered periodogram of the whole record (mean removed).
+
+    Parameters
+    ----------
+    x : array_like, (n,) or (n, m)
+        Uniformly sampled series (columns independent).
+    fs : float
+        Sampling rate [Hz].
+
+    Returns
+    -------
+    f, I : numpy.ndarray
+        Fourier frequencies ``j fs / n`` [Hz] and the periodogram [unit^2/Hz] (white noise of
+        variance ``sigma^2`` has expectation ``2 sigma^2 / fs``).
+    """
+    arr = np.asarray(x, dtype=float)
+    return periodogram(arr, fs=fs, window="hann", detrend="constant", axis=0)
+
+
+def deviance(
+    periodogram_: ArrayLike, expected: ArrayLike, nu: float = math.inf
+) -> NDArray[np.float64]:
+    """Deviance terms of ``u = I_k / S_k``: ``2 (u - 1 - log u)`` (exponential ordinates,
+    ``nu = inf``) or the ``F(2, nu)`` form of the module docstring (an estimated ``S_k`` of
+    ``nu`` degrees of freedom); >= 0, 0 at ``u = 1``."""
+    u = np.maximum(np.asarray(periodogram_, float), 1e-300) / np.asarray(expected, float)
+    if not math.isfinite(nu):
+        return 2.0 * (u - 1.0 - np.log(u))
+    return 2.0 * ((0.5 * nu + 1.0) * np.log1p(2.0 * (u - 1.0) / (nu + 2.0)) - np.log(u))
+
+
+def deviance_residuals(
+    periodogram_: ArrayLike, expected: ArrayLike, nu: float = math.inf
+) -> NDArray[np.float64]:
+    """Signed square roots ``r_k = sign(u - 1) sqrt(d_k)`` of :func:`deviance`:
+    ``sum r_k^2`` is the deviance, and ``r_k = (u - 1) sqrt(nu / (nu + 2)) + O((u - 1)^2)``
+    near ``u = 1`` (smooth there: Gauss-Newton applies)."""
+    u = np.maximum(np.asarray(periodogram_, float), 1e-300) / np.asarray(expected, float)
+    d = np.maximum(deviance(periodogram_, expected, nu), 0.0)
+    return np.sign(u - 1.0) * np.sqrt(d)
+
+
+@lru_cache(maxsize=256)
+def _clean_deviance(nu: float) -> float:
+    if not math.isfinite(nu):
+        return CLEAN_DEVIANCE
+
+    def term(u: float) -> float:  # d(u) times the F(2, nu) density
+        d = 2.0 * ((0.5 * nu + 1.0) * math.log1p(2.0 * (u - 1.0) / (nu + 2.0)) - math.log(u))
+        return d * (1.0 + 2.0 * u / nu) ** (-(0.5 * nu + 1.0))
+
+    return float(quad(term, 0.0, 1.0)[0] + quad(term, 1.0, math.inf)[0])
+
+
+def clean_deviance(nu: float = math.inf) -> float:
+    """``E[d_k]`` of a clean ordinate: ``u ~ F(2, nu)`` (``2 gamma`` for ``nu = inf``)."""
+    return _clean_deviance(round(float(nu), 3) if math.isfinite(nu) else math.inf)
+
+
+@lru_cache(maxsize=64)
+def _taper_correlation(n: int, lags: int) -> tuple[float, ...]:
+    w2 = get_window("hann", n) ** 2
+    c = np.abs(np.fft.fft(w2)[: lags + 1]) ** 2 / np.sum(w2) ** 2
+    return tuple(float(x) for x in c)
+
+
+def ensemble_dof(n_samples: int, draws: int, smooth_bins: int = SMOOTH_BINS) -> float:
+    """Degrees of freedom ``nu`` of the expected spectrum of :func:`expected_spectrum`:
+    ``2 / var(S_hat / S)`` with ``var = sum_{i,j} rho_|i-j| / (K (2 m + 1)^2)`` over the
+    smoothing window, ``rho_l = |sum_t w_t^2 e^(-2 pi i l t / n)|^2 / (sum_t w_t^2)^2`` the
+    correlation of Hann-tapered periodogram ordinates ``l`` apart (0.44 at ``l = 1``, 0.03 at
+    ``l = 2``; Percival and Walden 1993, sec. 6.6)."""
+    m = int(smooth_bins)
+    rho = _taper_correlation(int(n_samples), 2 * m)
+    lag = np.abs(np.subtract.outer(np.arange(2 * m + 1), np.arange(2 * m + 1)))
+    var = float(np.sum(np.asarray(rho)[lag])) / (draws * (2 * m + 1) ** 2)
+    return 2.0 / var
+
+
+def _smooth(p: NDArray[np.float64], m: int) -> NDArray[np.float64]:
+    """Running mean over ``2 m + 1`` ordinates along axis 0 (shorter windows at the ends)."""
+    if m <= 0:
+        return p
+    kernel = np.ones(2 * m + 1)
+    flat = p.reshape(p.shape[0], -1)
+    num = np.apply_along_axis(lambda c: np.convolve(c, kernel, mode="same"), 0, flat)
+    den = np.convolve(np.ones(p.shape[0]), kernel, mode="same")[:, None]
+    return (num / den).reshape(p.shape)
+
+
+def expected_spectrum(
+    draw_periodograms: ArrayLike, noise: ArrayLike | float = 0.0, *, smooth_bins: int = SMOOTH_BINS
+) -> NDArray[np.float64]:
+    """Expected periodogram of a record from ``K`` model draws: their mean, smoothed over
+    ``2 smooth_bins + 1`` Fourier frequencies, plus the noise spectrum.
+
+    Parameters
+    ----------
+    draw_periodograms : array_like, (K, nf) or (K, nf, m)
+        :func:`tapered_periodogram` of each draw.
+    noise : array_like or float
+        Noise spectrum on the same grid (:func:`vbi.loop.residual.noise_psd`).
+    """
+    mean = np.mean(np.asarray(draw_periodograms, float), axis=0)
+    return _smooth(mean, smooth_bins) + np.asarray(noise, float)
+
+
+@dataclass(frozen=True, eq=False)
+class WhittleTerms:
+    """Whittle terms of one channel in one passage (module docstring).
+
+    Attributes
+    ----------
+    frequency_hz : numpy.ndarray
+        The used ordinates' frequencies [Hz].
+    periodogram, expected, noise : numpy.ndarray
+        ``I_k`` of the record, ``S_k`` of the model (noise included) and the noise part
+        [unit^2/Hz] on them.
+    draws : int
+        ``K``, the model's profile draws.
+    dof : float
+        ``nu`` of the expected spectrum (:func:`ensemble_dof`; inf: known exactly).
+    """
+
+    frequency_hz: NDArray[np.float64]
+    periodogram: NDArray[np.float64]
+    expected: NDArray[np.float64]
+    noise: NDArray[np.float64]
+    draws: int
+    dof: float = math.inf
+
+    @property
+    def n_ordinates(self) -> int:
+        """Ordinates used (the band the channel resolves)."""
+        return int(self.frequency_hz.size)
+
+    @property
+    def residuals(self) -> NDArray[np.float64]:
+        """:func:`deviance_residuals` on the used ordinates."""
+        return deviance_residuals(self.periodogram, self.expected, self.dof)
+
+    @property
+    def clean_deviance(self) -> float:
+        """``E[d_k]`` of a clean ordinate (:func:`clean_deviance` of :attr:`dof`)."""
+        return clean_deviance(self.dof)
+
+    @property
+    def excess_deviance(self) -> float:
+        """``sum_k (d_k - E_clean[d_k])``: 0 in expectation for a perfect model."""
+        d = deviance(self.periodogram, self.expected, self.dof)
+        return float(np.sum(d - self.clean_deviance))
+
+    @property
+    def level_information(self) -> float:
+        """``nu / (nu + 4) sum_k w_k^2``, ``w_k`` the model's signal share of ``S_k`` (module
+        docstring)."""
+        w = 1.0 - self.noise / self.expected
+        factor = 1.0 if not math.isfinite(self.dof) else self.dof / (self.dof + 4.0)
+        return factor * float(np.sum(w * w))
+
+
+def whittle_terms(
+    record: ArrayLike,
+    draws: Sequence[ArrayLike],
+    fs: float,
+    noise_rms: float,
+    *,
+    smooth_bins: int = SMOOTH_BINS,
+    min_snr: float = MIN_SIGNAL_TO_NOISE,
+) -> WhittleTerms:
+    """Whittle terms of a record against ``K`` model draws on the same time base.
+
+    Parameters
+    ----------
+    record : array_like, (n,)
+        The measured series (uniform sampling ``fs``).
+    draws : sequence of array_like, (n,)
+        The model's series of each profile draw at the same times.
+    fs : float
+        Sampling rate [Hz].
+    noise_rms : float
+        The record's sensor-noise standard deviation.
+    smooth_bins, min_snr
+        :data:`SMOOTH_BINS`, :data:`MIN_SIGNAL_TO_NOISE`.
+    """
+    f, i_rec = tapered_periodogram(record, fs)
+    i_mod = np.array([tapered_periodogram(d, fs)[1] for d in draws])
+    pn = noise_psd(noise_rms, fs, f)
+    s = expected_spectrum(i_mod, pn, smooth_bins=smooth_bins)
+    j = np.arange(f.size)
+    # every other ordinate from 2 (the taper's leakage of the mean reaches ordinate 1), below
+    # the Nyquist frequency, where the record's smoothed periodogram stands above the noise
+    level = _smooth(i_rec, 2 * smooth_bins + 2)
+    use = (j >= 2) & (j % 2 == 0) & (j < f.size - 1) & (level >= min_snr * pn)
+    s_use = np.maximum(s[use], 1e-300)
+    nu = ensemble_dof(np.shape(record)[0], len(draws), smooth_bins)
+    return WhittleTerms(f[use], i_rec[use], s_use, np.minimum(pn[use], s_use), len(draws), nu)
+
+
+def whittle_residual(
+    measured: pd.DataFrame,
+    simulated: Sequence[pd.DataFrame],
+    columns: Mapping[str, str],
+    noise_rms: Mapping[str, float | None] | None = None,
+    *,
+    passage: str = "",
+) -> PassageResidual:
+    """:func:`vbi.loop.residual.passage_residual` of a record against an ensemble of model
+    draws: the model's Welch spectrum and band table are the draws' mean, and each channel
+    carries its :class:`WhittleTerms` (``ChannelResidual.whittle``).
+
+    Parameters
+    ----------
+    measured : pandas.DataFrame
+        Measured channels indexed by time [s].
+    simulated : sequence of pandas.DataFrame
+        The model's ``Result.data`` of each profile draw (``K >= 1``).
+    columns, noise_rms, passage
+        As :func:`vbi.loop.residual.passage_residual`.
+    """
+    if not simulated:
+        raise ValueError("whittle_residual needs at least one model draw")
+    first = passage_residual(measured, simulated[0], columns, noise_rms, passage=passage)
+    aligned = [first.aligned] + [align(measured, d, columns) for d in simulated[1:]]
+    n = min(a.measured.shape[0] for a in aligned)
+    m = first.aligned.measured.to_numpy(float)[:n]
+    sims = [a.simulated.to_numpy(float)[:n] for a in aligned]
+    fs = first.aligned.sample_rate_hz
+    channels = {}
+    for j, (name, cr) in enumerate(first.channels.items()):
+        nperseg = 2 * (cr.frequency_hz.size - 1)
+        welch = [welch_psd(s[:, j], fs, nperseg=min(nperseg, n))[1] for s in sims]
+        ps = np.mean(welch, axis=0) if welch[0].shape == cr.psd_model.shape else cr.psd_model
+        bands = band_table(cr.frequency_hz, cr.psd_measured, ps, cr.psd_noise)
+        clean = np.maximum(bands["signal_power"].to_numpy(), 0.0)
+        model = bands["model_power"].to_numpy()
+        terms = whittle_terms(m[:, j], [s[:, j] for s in sims], fs, cr.noise_rms)
+        channels[name] = replace(
+            cr,
+            psd_model=ps,
+            bands=bands,
+            spectral_mismatch=float(np.sum((np.sqrt(clean) - np.sqrt(model)) ** 2)),
+            spectral_power=float(np.sum(clean)),
+            whittle=terms,
+        )
+    return PassageResidual(first.passage, first.aligned, channels)
+
+
+def level_error_sq(residuals: Sequence[PassageResidual], delta: float) -> float:
+    """Expected rise of ``e_all^2`` (the whittle error) when the signal's power level changes
+    by ``delta`` nepers on clean records: per ordinate the ratio becomes ``a_k = 1 + w_k
+    (e^delta - 1)`` and ``E[d_k]`` rises by ``2 (a_k - 1 - log a_k)``; averaged per channel over
+    its ordinates of all passages, then over the channels."""
+    per: dict[str, list[NDArray[np.float64]]] = {}
+    for r in residuals:
+        for c, cr in r.channels.items():
+            if cr.whittle is not None and cr.whittle.n_ordinates:
+                w = 1.0 - cr.whittle.noise / cr.whittle.expected
+                per.setdefault(c, []).append(w)
+    if not per:
+        return 0.0
+    rises = []
+    for ws in per.values():
+        a = 1.0 + np.concatenate(ws) * math.expm1(delta)
+        rises.append(float(np.mean(2.0 * (a - 1.0 - np.log(a)))))
+    return float(np.mean(rises))
+
+
+def level_resolution(
+    residuals: Sequence[PassageResidual], z: float, excess: float = 0.0
+) -> tuple[float, float]:
+    """The smallest level change of the signal the Whittle form resolves, and the loop claims.
+
+    Parameters
+    ----------
+    residuals : sequence of PassageResidual
+        From :func:`whittle_residual` (every channel and passage).
+    z : float
+        Standard deviations of the likelihood's level estimate a change must reach to pass the
+        acceptance's chance threshold.
+    excess : float
+        The rise of ``e_all^2`` above the clean records' mean that the loop's clean-data level
+        lets through (its quantile less its mean): a change must also raise the error past it
+        (:func:`level_error_sq`) before the loop looks for an effect.
+
+    Returns
+    -------
+    sd_db, detectable_db : float
+        ``sd(delta)`` of the power level (module docstring), and the larger of ``z sd(delta)``
+        and the change whose :func:`level_error_sq` is ``excess``, in dB of power
+        (``10 log10 e`` per neper).
+    """
+    info = 0.0
+    for r in residuals:
+        for cr in r.channels.values():
+            if cr.whittle is not None:
+                info += cr.whittle.level_information
+    if info <= 0.0:
+        return math.inf, math.inf
+    sd = math.sqrt(1.0 / info)
+    lo, hi = 0.0, 5.0
+    if excess > 0.0 and level_error_sq(residuals, hi) > excess:
+        for _ in range(60):  # bisection: the rise grows with delta
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if level_error_sq(residuals, mid) < excess else (lo, mid)
+    db = 10.0 / math.log(10.0)
+    return sd * db, max(z * sd, hi if excess > 0.0 else 0.0) * db

@@ -180,10 +180,11 @@ ERROR_DEFINITION = {
     "spectral": "e^2 = sum_b (sqrt(P_m - P_noise) - sqrt(P_s))^2 / sum_b (P_m - P_noise) over "
     "third-octave band powers per channel and all passages; 'all' = sqrt(mean over channels "
     "of e^2)",
-    "whittle": "e^2 = mean_k 2 (x_k - 1 - log x_k) - 2 gamma, x_k = I_k / S_k the Hann-tapered "
-    "periodogram of the record over the model's expected spectrum (every other ordinate where "
-    "the record is above its noise), per channel over all passages; about (log of the power "
-    "ratio)^2; 'all' = sqrt(mean over channels of e^2)",
+    "whittle": "e^2 = mean_k d_k less its mean on clean draws (calibrated), d_k the F(2, nu) "
+    "Whittle deviance of u_k = I_k / S_k, the Hann-tapered periodogram of the record over the "
+    "model's expected spectrum (every other ordinate where the record is above its noise), per "
+    "channel over all passages; about (log of the power ratio)^2; 'all' = sqrt(mean over "
+    "channels of e^2)",
 }
 
 #: where the model's expected spectrum comes from, per form (the same for every channel)
@@ -211,8 +212,32 @@ def _wheel_radius(scenario: Scenario) -> float:
     return float(r) if r is not None else 0.46
 
 
-def _errors(residuals: list[PassageResidual], form: str) -> dict[str, float]:
-    return {k: float(v) for k, v in combined_error(residuals, form).items()}
+def _pooled_sq(residuals: list[PassageResidual], form: str) -> dict[str, float]:
+    """Unclipped pooled ``e_c^2`` per channel (the duration-weighted sums of
+    :func:`vbi.loop.residual.error_table`)."""
+    out = {}
+    for c in residuals[0].channels:
+        parts = [(r.channels[c].duration_s, *r.channels[c]._parts(form)) for r in residuals]
+        num = sum(t * a for t, a, _ in parts)
+        den = sum(t * b for t, _, b in parts)
+        out[c] = num / den if den > 0 else math.nan
+    return out
+
+
+def _errors(
+    residuals: list[PassageResidual], form: str, offsets: dict[str, float] | None = None
+) -> dict[str, float]:
+    """The report's errors; in the whittle form, with ``offsets`` (the clean records' mean
+    ``e_c^2`` per channel, calibrated) taken off each channel's ``e_c^2``: a channel whose
+    response is mostly deterministic (a bridge under its moving load) has ordinates that
+    scatter less than exponential ones, and would otherwise pull ``e_all`` down."""
+    if form != "whittle" or not offsets:
+        return {k: float(v) for k, v in combined_error(residuals, form).items()}
+    e2 = {c: v - offsets.get(c, 0.0) for c, v in _pooled_sq(residuals, form).items()}
+    out = {c: math.sqrt(max(v, 0.0)) if math.isfinite(v) else math.nan for c, v in e2.items()}
+    finite = [v for v in e2.values() if math.isfinite(v)]
+    out["all"] = math.sqrt(max(float(np.mean(finite)), 0.0)) if finite else math.nan
+    return out
 
 
 #: clean profile draws of the calibration in the profile-unknown forms
@@ -283,10 +308,20 @@ class _Calibration:
                 best[i] = max(best[i], float(proj @ proj))
         return best
 
+    def offsets(self) -> dict[str, float] | None:
+        """Whittle form: the clean draws' mean unclipped ``e_c^2`` per channel."""
+        if self.obj.form != "whittle" or not self.residual_sets:
+            return None
+        sets = [_pooled_sq(res, "whittle") for res in self.residual_sets]
+        return {c: float(np.nanmean([s[c] for s in sets])) for c in sets[0]}
+
     def clean_errors(self) -> np.ndarray:
         """``e_all^2`` (the report's error) of each clean draw against the current model."""
         if self.obj.form != "time":
-            return np.array([_errors(res, self.obj.form)["all"] ** 2 for res in self.residual_sets])
+            off = self.offsets()
+            return np.array(
+                [_errors(res, self.obj.form, off)["all"] ** 2 for res in self.residual_sets]
+            )
         return np.array([float(v @ v) for v in self.vectors]) - self._noise_floor()
 
     def _noise_floor(self) -> float:
@@ -404,6 +439,7 @@ def run_loop(
         rejected: list[Rejected] = []
         current = base
         threshold, false_rate, clean_err = 0.0, 0.0, 0.0
+        offsets: dict[str, float] | None = None
         clean_before = math.nan
         radius = _wheel_radius(scenario)
         resolution = None
@@ -411,20 +447,28 @@ def run_loop(
             cal = _Calibration(obj, current, rng, calibration_draws)
             clean_e2 = cal.clean_errors()
             clean_err = float(np.sqrt(max(np.quantile(clean_e2, clean_quantile), 0.0)))
+            offsets = cal.offsets()
             if round_ == 0:
                 clean_before = clean_err
+                if offsets is not None:
+                    error_before = _errors(base.residuals, form, offsets)
+                    by_passage_before = {
+                        r.passage: _errors([r], form, offsets) for r in base.residuals
+                    }
             if round_ == 0 and form == "whittle":
                 z = math.sqrt(margin * CHANCE_CHI2)
-                gate = float(np.quantile(clean_e2, clean_quantile) - np.mean(clean_e2))
+                # the clean draws' e_all^2 is about 0 in mean (offsets): a change must raise it
+                # past the quantile before the loop screens
+                gate = float(np.quantile(clean_e2, clean_quantile))
                 resolution = level_resolution(base.residuals, z, gate)
                 note(
                     f"whittle form: power level resolved to {resolution[0]:.3g} dB (sd); "
                     f"smallest level change the loop claims {resolution[1]:.3g} dB"
                 )
-            e_now = _errors(current.residuals, form)["all"]
+            e_now = _errors(current.residuals, form, offsets)["all"]
             note(
                 f"clean-data level ({100 * clean_quantile:g} % of {clean_e2.size} clean draws): "
-                f"{clean_err:.4g}"
+                f"{clean_err:.4g}; e_all = {e_now:.4g}"
             )
             if round_ == max_effects:
                 break
@@ -455,7 +499,9 @@ def run_loop(
             screened.sort(key=lambda s: -s[0])
             found = None
             for _score, _frac, c, x1, _ in screened[:max_candidates]:
-                result = _try(obj, c, passages, x1, current, threshold, min_improvement, form)
+                result = _try(
+                    obj, c, passages, x1, current, threshold, min_improvement, form, offsets
+                )
                 if isinstance(result, Rejected):
                     rejected.append(result)
                     note(f"  reject {c.label}: {result.reason}")
@@ -472,11 +518,13 @@ def run_loop(
             current = _register(obj, obj.evaluate(None, None, passages), passages, note)
             note(
                 f"accept {found.candidate.label} {found.parameters}: e_all = "
-                f"{_errors(current.residuals, form)['all']:.4g}"
+                f"{_errors(current.residuals, form, offsets)['all']:.4g}"
             )
-        error_after = _errors(current.residuals, form)
-        by_passage_after = {r.passage: _errors([r], form) for r in current.residuals}
-        remaining = _remaining(current.residuals, _speeds(ds, sim), radius, form, clean_err)
+        error_after = _errors(current.residuals, form, offsets)
+        by_passage_after = {r.passage: _errors([r], form, offsets) for r in current.residuals}
+        remaining = _remaining(
+            current.residuals, _speeds(ds, sim), radius, form, clean_err, offsets
+        )
         structured = [u for u in remaining if u["kind"] != "broadband"]
         if not accepted:
             verdict = "clean" if error_before["all"] <= clean_before else "unexplained"
@@ -537,6 +585,7 @@ def _try(
     threshold: float,
     min_improvement: float,
     form: str,
+    offsets: dict[str, float] | None = None,
 ) -> AcceptedEffect | Rejected:
     """Fit ``c`` and apply the three acceptance tests (module docstring)."""
     n = len(obj.dataset.passages)
@@ -544,8 +593,8 @@ def _try(
         res = fit(obj, c, passages, x0=x1)
     except Exception as exc:  # noqa: BLE001 - a failed fit rejects the candidate
         return Rejected(c.label, f"fit failed: {exc}", 0.0)
-    e0 = _errors(current.residuals, form)["all"]
-    e1 = _errors(res.evaluation.residuals, form)["all"]
+    e0 = _errors(current.residuals, form, offsets)["all"]
+    e1 = _errors(res.evaluation.residuals, form, offsets)["all"]
     gain = res.cost_start - res.cost
     if gain <= threshold:
         return Rejected(
@@ -662,12 +711,13 @@ def _remaining(
     radius: float,
     form: str,
     ok: float,
+    offsets: dict[str, float] | None = None,
 ) -> list[dict[str, Any]]:
     """What the signature stage sees in the residual: its line families (channels, frequency,
     whether they scale with speed), impulsive channels (``kind = "impulsive"``: kurtosis of
     the residual, or of the record over the model's), and each channel whose error exceeds
     ``ok`` with its worst band (``kind = "broadband"``)."""
-    errors = _errors(residuals, form)
+    errors = _errors(residuals, form, offsets)
     sig: Signatures = compute_signatures(residuals, speeds, radius, form=form)
     out: list[dict[str, Any]] = []
     for ch in sig.impulsive_channels:

@@ -105,21 +105,11 @@ MIN_SIGNAL_TO_NOISE = 3.0
 
 
 def tapered_periodogram(x: ArrayLike, fs: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """One-sided Hann-tapered periodogram of the whole record (mean removed).
-
-    Parameters
-    ----------
-    x : array_like, (n,) or (n, m)
-        Uniformly sampled series (columns independent).
-    fs : float
-        Sampling rate [Hz].
-
-    Returns
-    -------
-    f, I : numpy.ndarray
-        Fourier frequencies ``j fs / n`` [Hz] and the periodogram [unit^2/Hz] (white noise of
-        variance ``sigma^2`` has expectation ``2 sigma^2 / fs``).
-    """
+    """One-sided Hann-tapered periodogram of the whole record ``x`` (``(n,)`` or ``(n, m)``,
+    sampled at ``fs`` [Hz], the mean removed): the Fourier frequencies ``j fs / n`` [Hz] and the
+    ordinates [unit^2/Hz], whose expectation for white noise of variance ``sigma^2`` is
+    ``2 sigma^2 / fs`` (:func:`vbi.loop.residual.welch_psd` with one segment of the whole
+    record)."""
     arr = np.asarray(x, dtype=float)
     return periodogram(arr, fs=fs, window="hann", detrend="constant", axis=0)
 

@@ -269,5 +269,5 @@ def test_profile_unknown_form_finds_the_effect_from_spectra(tmp_path, name):
     truth, (effect, target, expected) = UNKNOWN[name]
     root = half_car_dataset(tmp_path / name, truth=truth, seed=21, unknown_profile=True)
     report = _loop(root)
-    assert report.form == "spectral"
+    assert report.form == "whittle"
     _assert_found(report, effect, target, expected, fall=0.5)

@@ -87,8 +87,8 @@ def test_level_estimate_from_three_draws_is_unbiased_with_the_fisher_spread():
     # a record and K = 3 model draws of the same coloured process, 1500 samples at 200 Hz:
     # the level that minimises the F(2, nu) deviance has mean 0 (the exponential deviance is
     # biased by E[1/S_hat] = nu/(nu-2): +0.12 measured) and spread sqrt((nu + 4) / (nu M))
-    # (measured over 300 draws: mean -0.003 +- 0.0035, sd 0.061 against 0.057: +7 %, the
-    # ensemble's smoothing correlates neighbouring S_hat)
+    # (nu = 11.2; measured over 300 draws: mean -0.0065 +- 0.0037, sd 0.063 against 0.060:
+    # +5 %, the ensemble's smoothing correlates neighbouring S_hat; tolerance 20 %)
     rng = np.random.default_rng(1)
     est, predicted = [], []
     for _ in range(150):

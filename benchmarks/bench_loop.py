@@ -3,6 +3,9 @@ of simulations it needed, on
 
 - a three-passage linear-vehicle dataset (the synthetic half car of vbi.loop.synthetic with an
   out-of-round front wheel, order 3, 0.5 mm; target: under 3 minutes on 2 cores);
+- the same half car with only the profile's PSD declared (the Whittle form: three profile draws
+  per model evaluation) and the irregularity 1.6 times the declared level (issue 21; target:
+  under 9 minutes on 2 cores, three times the known-profile one);
 - a two-passage suspended monorail dataset (vbi.loop.synthetic.sms_dataset: the two-car train
   of seed 003 at 36 and 50 km/h over a 30 m girder, seven channels, with an out-of-round
   driving tyre of the lead bogie, order 3, 0.5 mm; target: under 30 minutes on 2 cores).
@@ -10,7 +13,7 @@ of simulations it needed, on
 Prints the machine's cores, each dataset, the loop's verdict, the fitted amplitude against the
 truth, the simulations, the wall time and the time per simulation.
 
-    python benchmarks/bench_loop.py [--workers 2] [--parts linear,sms]
+    python benchmarks/bench_loop.py [--workers 2] [--parts linear,unknown,sms]
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ import argparse
 import os
 import tempfile
 import time
+from functools import partial
 from pathlib import Path
 
 from vbi.loop.driver import run_loop
@@ -31,6 +35,12 @@ PARTS = {
         half_car_dataset,
         "half car, 3 passages (40, 50, 60 km/h), 4 channels",
         180.0,
+    ),
+    "unknown": (
+        None,
+        partial(half_car_dataset, unknown_profile=True),
+        "half car, profile unknown (PSD only), 3 passages, 4 channels, irregularity x1.6",
+        540.0,
     ),
     "sms": (
         "car1_front_drive_rear_right",
@@ -48,6 +58,8 @@ def bench(part: str, workers: int, tmp: Path) -> None:
             {"wheel": wheel, "order": 3, "amplitude_m": 5e-4, "phase_rad": 0.7}
         ]
     }
+    if wheel is None:
+        truth = {"irregularity.scale": 1.6}
     t0 = time.perf_counter()
     root = make(tmp / part, truth=truth, seed=1)
     t_make = time.perf_counter() - t0
@@ -61,6 +73,11 @@ def bench(part: str, workers: int, tmp: Path) -> None:
         a = report.effects[0].parameters.get("amplitude_m")
         if a is not None:
             print(f"[{part}] amplitude: {a:.4g} m (truth 5e-4, error {abs(a / 5e-4 - 1):.2%})")
+        g = report.effects[0].parameters.get("factor")
+        if g is not None and wheel is None:
+            print(f"[{part}] level: {g:.4g} (truth 1.6, error {abs(g / 1.6 - 1):.2%})")
+    if report.resolution_db is not None:
+        print(f"[{part}] stated resolution: {report.resolution_db[1]:.3g} dB of power")
     print(
         f"[{part}] error: {report.error_before['all']:.4g} -> {report.error_after['all']:.4g} "
         f"({1 - report.error_after['all'] / report.error_before['all']:.1%} lower)"
@@ -75,7 +92,9 @@ def bench(part: str, workers: int, tmp: Path) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
-    parser.add_argument("--parts", default="linear,sms", help="comma-separated: linear, sms")
+    parser.add_argument(
+        "--parts", default="linear,unknown,sms", help="comma-separated: linear, unknown, sms"
+    )
     args = parser.parse_args()
     parts = [p.strip() for p in args.parts.split(",") if p.strip()]
     unknown = [p for p in parts if p not in PARTS]

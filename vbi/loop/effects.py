@@ -220,12 +220,10 @@ def candidates(
     if linear and radius is not None and sig is not None and sig.impulsive_channels:
         for wheel in model.contact_names:
             out.append(_flat(scenario, wheel, known_profile))
-    # --- car-body flexibility: a speed-independent line (its frequency starts the fit)
+    # --- car-body flexibility: a speed-independent line starts the fit's frequency, every
+    # other peak the signature stage saw in the mode's band is a further start
     if linear and _body_attachments(model) is not None:
-        lines = [] if sig is None else [f for f in sig.families if f.kind == "speed_independent"]
-        freqs = sorted({round(float(f.frequency_hz), 2) for f in lines}) or [None]
-        for f0 in freqs:
-            out.append(_flexible_body(scenario, model, f0))
+        out.append(_flexible_body(scenario, model, sig))
     if linear:
         out.append(_nonlinear_contact(scenario, model))
     if kinds.get_kind(scenario.vehicle.kind).multibody:
@@ -247,11 +245,13 @@ def candidates(
     if linear:
         for what in ("stiffness", "damping"):
             key = f"{what}_factor"
+            # a stiffness factor moves the suspension's resonances: screened from several starts
+            starts = FREQUENCY_STARTS if what == "stiffness" else ()
             out.append(
                 Candidate(
                     "suspension_change",
                     what,
-                    (Parameter("factor", 0.1, 10.0, 1.0, null=1.0),),
+                    (Parameter("factor", 0.1, 10.0, 1.0, null=1.0, starts=starts),),
                     lambda v, sc, key=key: _merge_parameters(sc, {key: v["factor"]}),
                 )
             )
@@ -259,7 +259,7 @@ def candidates(
             Candidate(
                 "vehicle_mass",
                 "body",
-                (Parameter("factor", 0.3, 3.0, 1.0, null=1.0),),
+                (Parameter("factor", 0.3, 3.0, 1.0, null=1.0, starts=FREQUENCY_STARTS),),
                 lambda v, sc: _merge_parameters(sc, {"body_mass_factor": v["factor"]}),
             )
         )
@@ -395,29 +395,68 @@ def _flat(scenario: Scenario, wheel: str, known: bool) -> Candidate:
     )
 
 
-def _flexible_body(scenario: Scenario, model: LinearVehicleModel, f0: float | None) -> Candidate:
+#: the band of a car body's first bending mode [Hz] (rail and road vehicles: 6-20 Hz)
+BODY_MODE_BAND_HZ = (3.0, 40.0)
+
+
+def _sensor_positions(model: LinearVehicleModel) -> list[float]:
+    """``x`` [m] of the named sensors that are points of the car body (rows on body_z and
+    body_pitch only: ``x = row[pitch] / row[z]``)."""
+    names = list(model.dof_names)
+    iz, ip = names.index("body_z"), names.index("body_pitch")
+    out = []
+    for row in getattr(model, "sensors", {}).values():
+        r = np.asarray(row, float)
+        if r[iz] != 0.0 and not np.any(np.delete(r, [iz, ip]) != 0.0):
+            out.append(float(r[ip] / r[iz]))
+    return out
+
+
+def _flexible_body(
+    scenario: Scenario, model: LinearVehicleModel, sig: Signatures | None
+) -> Candidate:
+    """The first bending mode of the car body (``vehicle.parameters.flexible_body``).
+
+    The mode shape at the suspension points and at the body's sensors is what the records
+    see, and the dataset declares no body length: the beam's length is a parameter (with the
+    suspension points where the declared stiffness puts them), from the shortest body that
+    holds every attachment and sensor to three times that; with the modal mass it sets the
+    mode's participation at the suspension (``phi(x_j)^2 / m``) and at each sensor
+    (``phi(x_j) phi(x_s) / m``). The frequency starts at the strongest speed-independent line
+    of the band :data:`BODY_MODE_BAND_HZ` and is screened from every other line the
+    signatures saw in it (a line seen in one passage, or one that may be an order, as well).
+    """
     xs = _body_attachments(model) or [0.0]
-    length = 2.0 * max(abs(x) for x in xs) / 0.7  # bogie centres ~70 % of the body length
+    reach = max([abs(x) for x in xs] + [abs(x) for x in _sensor_positions(model)])
+    shortest = 2.0 * reach * (1.0 + 1e-6)
     mass = _body_mass(model)
+    lo, hi = BODY_MODE_BAND_HZ
+    fams = [] if sig is None else [f for f in sig.families if f.kind != "wheel_order"]
+    fams = [f for f in fams if lo <= f.frequency_hz <= hi]
+    fams.sort(key=lambda f: (f.kind != "speed_independent", -f.excess_db))
+    peaks = list(dict.fromkeys(round(float(f.frequency_hz), 2) for f in fams))
+    f0 = peaks[0] if peaks and fams[0].kind == "speed_independent" else None
 
     def overrides(v: dict[str, float], sc: Scenario) -> dict[str, Any]:
         body = {
             "frequency_hz": v["frequency_hz"],
             "damping_ratio": v["damping_ratio"],
             "modal_mass_kg": v["modal_mass_kg"],
-            "length_m": length,
+            "length_m": v["length_m"],
             "attachment_m": list(xs),
         }
         return _merge_parameters(sc, {"flexible_body": body})
 
-    start = 10.0 if f0 is None else f0
+    start = f0 if f0 is not None else (peaks[0] if peaks else 10.0)
     return Candidate(
         "car_body_flexibility",
         "body",
         (
-            Parameter("frequency_hz", 3.0, 40.0, start),
+            Parameter("frequency_hz", lo, hi, start, starts=tuple(p for p in peaks if p != start)),
             Parameter("damping_ratio", 0.005, 0.3, 0.03),
-            Parameter("modal_mass_kg", 0.05 * mass, 5.0 * mass, 0.5 * mass),
+            Parameter("modal_mass_kg", 0.02 * mass, 5.0 * mass, 0.5 * mass),
+            # bogie centres about 70 % of the body length
+            Parameter("length_m", shortest, 3.0 * shortest, max(shortest, 2.0 * reach / 0.7)),
         ),
         overrides,
         prior=8.0 if f0 is not None else 0.0,

@@ -107,8 +107,9 @@ def test_level_estimate_from_three_draws_is_unbiased_with_the_fisher_spread():
 
 
 def test_white_noise_record_uses_the_band_above_its_noise_only():
-    # a tone-free record of pure sensor noise has no ordinate twice above the noise spectrum
-    # (none selected: 10 of 499 with a threshold of 2), a record with a strong low-pass signal has ordinates up to its corner
+    # a record of pure sensor noise has no ordinate whose smoothed periodogram is 3 times the
+    # noise spectrum (10 of 499 with a threshold of 2); a low-passed signal has ordinates up to
+    # its corner only
     rng = np.random.default_rng(2)
     fs, n, sigma = 200.0, 2000, 0.01
     noise = sigma * rng.standard_normal(n)

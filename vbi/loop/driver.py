@@ -448,6 +448,8 @@ def run_loop(
             clean_e2 = cal.clean_errors()
             clean_err = float(np.sqrt(max(np.quantile(clean_e2, clean_quantile), 0.0)))
             offsets = cal.offsets()
+            if form == "whittle":  # |r|^2 of clean records (deterministic channels: below 2 gamma)
+                obj.noise_floor = float(np.mean([float(v @ v) for v in cal.vectors]))
             if round_ == 0:
                 clean_before = clean_err
                 if offsets is not None:

@@ -397,6 +397,9 @@ def _flat(scenario: Scenario, wheel: str, known: bool) -> Candidate:
 
 #: the band of a car body's first bending mode [Hz] (rail and road vehicles: 6-20 Hz)
 BODY_MODE_BAND_HZ = (3.0, 40.0)
+#: lines of that band (speed-independent first, then by excess) the frequency starts from: each
+#: start costs a simulation per passage, and a comb of lines would otherwise cost dozens
+BODY_MODE_STARTS = 4
 
 
 def _sensor_positions(model: LinearVehicleModel) -> list[float]:
@@ -423,8 +426,9 @@ def _flexible_body(
     holds every attachment and sensor to three times that; with the modal mass it sets the
     mode's participation at the suspension (``phi(x_j)^2 / m``) and at each sensor
     (``phi(x_j) phi(x_s) / m``). The frequency starts at the strongest speed-independent line
-    of the band :data:`BODY_MODE_BAND_HZ` and is screened from every other line the
-    signatures saw in it (a line seen in one passage, or one that may be an order, as well).
+    of the band :data:`BODY_MODE_BAND_HZ` and is screened from the other lines the signatures
+    saw in it (a line seen in one passage, or one that may be an order, as well), the
+    :data:`BODY_MODE_STARTS` strongest.
     """
     xs = _body_attachments(model) or [0.0]
     reach = max([abs(x) for x in xs] + [abs(x) for x in _sensor_positions(model)])
@@ -434,7 +438,7 @@ def _flexible_body(
     fams = [] if sig is None else [f for f in sig.families if f.kind != "wheel_order"]
     fams = [f for f in fams if lo <= f.frequency_hz <= hi]
     fams.sort(key=lambda f: (f.kind != "speed_independent", -f.excess_db))
-    peaks = list(dict.fromkeys(round(float(f.frequency_hz), 2) for f in fams))
+    peaks = list(dict.fromkeys(round(float(f.frequency_hz), 2) for f in fams))[:BODY_MODE_STARTS]
     f0 = peaks[0] if peaks and fams[0].kind == "speed_independent" else None
 
     def overrides(v: dict[str, float], sc: Scenario) -> dict[str, Any]:

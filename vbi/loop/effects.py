@@ -302,11 +302,10 @@ def candidates(
             Candidate(
                 "sensor",
                 ch,
-                (
-                    Parameter("gain", 0.2, 5.0, 1.0, null=1.0),
-                    Parameter("delay_s", -0.05, 0.05, 0.0, null=0.0),
-                ),
-                lambda v, sc, col=col: _sensor_overrides(sc, col, v["gain"], v["delay_s"]),
+                # a spectrum does not see a delay: with the profile unknown, the gain only
+                (Parameter("gain", 0.2, 5.0, 1.0, null=1.0),)
+                + ((Parameter("delay_s", -0.05, 0.05, 0.0, null=0.0),) if known_profile else ()),
+                lambda v, sc, col=col: _sensor_overrides(sc, col, v["gain"], v.get("delay_s", 0.0)),
                 prior=prior,
                 why="flat spectral ratio on this channel only" if prior else "",
             )

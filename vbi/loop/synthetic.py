@@ -187,16 +187,13 @@ def half_car_dataset(
     passages: Sequence[Mapping[str, Any]] = HALF_CAR_PASSAGES,
     true_profile: str | None = None,
     unknown_profile: bool = False,
-    body_sensor_m: float = 0.0,
 ) -> Path:
     """A synthetic half-car dataset (:func:`half_car_scenario`) with the ``truth`` effects,
     noise of seed ``seed`` and a measured FRA class 5 profile (seed ``profile_seed``);
     ``true_profile`` (CSV text) replaces the profile the records were made on while the
     declared one stays. With ``unknown_profile`` the declared scenario knows only the PSD
     (``irregularity.kind = "psd"``, seed 1) and the records are made on another draw of it
-    (seed ``profile_seed``): only spectra compare. ``body_sensor_m`` puts the car-body
-    accelerometer ``body_az`` at ``x`` [m] forward of the body centre (a sensor named
-    ``body_front`` or ``body_rear``, also in a truth's ``vehicle.parameters``)."""
+    (seed ``profile_seed``): only spectra compare."""
     files = {
         "profile.csv": profile_csv(
             "fra_class_5",
@@ -209,15 +206,6 @@ def half_car_dataset(
     }
     extra = dict(truth or {})
     scenario = half_car_scenario()
-    channels = HALF_CAR_CHANNELS
-    if body_sensor_m:
-        name = "body_front" if body_sensor_m > 0 else "body_rear"
-        sensors = {name: [1.0, float(body_sensor_m), 0.0, 0.0]}
-        scenario["vehicle"]["parameters"]["sensors"] = sensors
-        if "vehicle.parameters" in extra:
-            extra["vehicle.parameters"] = {**extra["vehicle.parameters"], "sensors": sensors}
-        column = f"vehicle_sensor_{name}_acceleration_mps2"
-        channels = ((channels[0][0], column, channels[0][2]), *channels[1:])
     if unknown_profile:  # longer records: spectra of one draw scatter less
         scenario["vehicle"]["start_m"] = -50.0
         scenario["irregularity"] = {
@@ -235,7 +223,7 @@ def half_car_dataset(
         root,
         scenario=scenario,
         passages=passages,
-        channels=channels,
+        channels=HALF_CAR_CHANNELS,
         truth=extra,
         seed=seed,
         name=Path(root).name,

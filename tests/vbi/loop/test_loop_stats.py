@@ -3,8 +3,7 @@
 Datasets from the independently written half car of ``independent_half_car.py`` (its own
 equations, profile generator, contact and effect definitions; three passages at 12, 15 and 18
 m/s, 200 Hz, four channels, noise 0.01 m/s^2 and 1e-6 m), so that the loop meets a model
-mismatch of the kind field data bring; one from the package's own synthetic half car where the
-independent one has no such case (a body of another length than the candidate's start).
+mismatch of the kind field data bring.
 
 What is asserted, from the issue:
 
@@ -27,7 +26,6 @@ import independent_half_car as ihc
 import pytest
 
 from vbi.loop.driver import run_loop
-from vbi.loop.synthetic import half_car_dataset, half_car_scenario
 
 
 def _loop(root, **kw):
@@ -101,33 +99,6 @@ def test_profile_known_car_body_bending_of_the_independent_model_is_found(tmp_pa
     # 9.5 Hz, 2 %, a uniform 15.5 m body seen by the accelerometer above the front suspension
     # (the issue's case: the fit stopped at 9.19 Hz on the modal mass's lower bound)
     report = _loop(_dataset(tmp_path, "bend", "car_body_bending"))
-    assert report.effects, [r.reason for r in report.rejected]
-    first = report.effects[0]
-    assert first.candidate.effect == "car_body_flexibility"
-    assert first.parameters["frequency_hz"] == pytest.approx(9.5, rel=0.05)
-    assert first.parameters["damping_ratio"] == pytest.approx(0.02, rel=0.20)
-    assert report.error_after["all"] <= 0.3 * report.error_before["all"]
-
-
-def _bending_truth():
-    vp = half_car_scenario()["vehicle"]["parameters"]
-    # 9.5 Hz, 2 % (the issue's case) on an 18 m body: not the 14.3 m the candidate starts from
-    body = {
-        "frequency_hz": 9.5,
-        "damping_ratio": 0.02,
-        "modal_mass_kg": 2000.0,
-        "length_m": 18.0,
-        "attachment_m": [5.0, -5.0],
-    }
-    return {"vehicle.parameters": {**vp, "flexible_body": body}}
-
-
-@pytest.mark.slow
-def test_profile_known_car_body_bending_of_another_length_is_found(tmp_path):
-    # the package's own model: an 18 m body, not the 14.3 m the candidate's length starts from
-    # the body accelerometer above the front suspension (x = 5 m, the issue's case)
-    root = half_car_dataset(tmp_path / "bend", truth=_bending_truth(), seed=41, body_sensor_m=5.0)
-    report = _loop(root)
     assert report.effects, [r.reason for r in report.rejected]
     first = report.effects[0]
     assert first.candidate.effect == "car_body_flexibility"

@@ -527,13 +527,11 @@ def run_loop(
         remaining = _remaining(
             current.residuals, _speeds(ds, sim), radius, form, clean_err, offsets
         )
-        structured = [u for u in remaining if u["kind"] != "broadband"]
-        if not accepted:
-            verdict = "clean" if error_before["all"] <= clean_before else "unexplained"
-        elif error_after["all"] <= clean_err or not structured:
-            verdict = "explained"
-        else:
-            verdict = "unexplained"
+        structured = any(u["kind"] != "broadband" for u in remaining)
+        verdict = decide_verdict(
+            bool(accepted), error_before["all"], error_after["all"], clean_before, clean_err,
+            structured,
+        )  # fmt: skip
         unexplained = [] if verdict != "unexplained" else remaining
         note(
             f"verdict: {verdict} (e_all {error_before['all']:.4g} -> {error_after['all']:.4g}; "
@@ -576,6 +574,41 @@ def run_loop(
         )
     finally:
         sim.close()
+
+
+def decide_verdict(
+    accepted: bool,
+    error_before: float,
+    error_after: float,
+    clean_before: float,
+    clean_after: float,
+    structured: bool,
+) -> str:
+    """The loop's verdict from its calibration (module docstring).
+
+    Parameters
+    ----------
+    accepted : bool
+        Effects were added.
+    error_before, error_after : float
+        ``e_all`` of the declared and of the final model.
+    clean_before, clean_after : float
+        The clean-data levels of the two models (the calibrated quantile, same measure).
+    structured : bool
+        The signature stage sees structure in the final residual (a line family, an impulsive
+        channel).
+
+    Returns
+    -------
+    str
+        ``"clean"`` (nothing added, ``error_before <= clean_before``), ``"explained"`` (added,
+        and ``error_after <= clean_after`` or no structure left) or ``"unexplained"``.
+    """
+    if not accepted:
+        return "clean" if error_before <= clean_before else "unexplained"
+    if error_after <= clean_after or not structured:
+        return "explained"
+    return "unexplained"
 
 
 def _try(

@@ -1,0 +1,60 @@
+"""The loop's verdict follows its calibration (vbi.loop.driver.decide_verdict, issue 21), and
+the Whittle form's level gate (vbi.loop.whittle.level_error_sq) has its closed form."""
+
+import math
+
+import numpy as np
+import pytest
+
+from vbi.loop.driver import decide_verdict
+from vbi.loop.whittle import level_error_sq
+
+
+def test_a_residual_above_the_clean_level_with_nothing_accepted_is_unexplained():
+    # the issue's mains-line case: e_all 0.038 against the report's own 95 % clean-data level
+    # 0.017; the former fixed floor max(1.5 x 0.017, 0.02, 0.1) = 0.1 called it clean
+    assert decide_verdict(False, 0.038, 0.038, 0.017, 0.017, True) == "unexplained"
+    assert decide_verdict(False, 0.038, 0.038, 0.017, 0.017, False) == "unexplained"
+    # ../shared/datasets/half_car_clean (measured 2026-12-16): 0.0033 within 0.017
+    assert decide_verdict(False, 0.0033, 0.0033, 0.017, 0.017, False) == "clean"
+
+
+def test_effects_added_are_explained_within_the_level_or_without_structure_left():
+    assert decide_verdict(True, 0.43, 0.012, 0.017, 0.016, True) == "explained"
+    # a fit that leaves 0.02 above a 0.017 level but no line, band or impulse: explained
+    assert decide_verdict(True, 0.43, 0.020, 0.017, 0.016, False) == "explained"
+    # a line left over after the accepted effect: unexplained (its signature is listed)
+    assert decide_verdict(True, 0.43, 0.020, 0.017, 0.016, True) == "unexplained"
+
+
+class _Terms:
+    def __init__(self, w):
+        self.n_ordinates = len(w)
+        self.expected = np.ones(len(w))
+        self.noise = 1.0 - np.asarray(w, float)
+
+
+class _Channel:
+    def __init__(self, w):
+        self.whittle = _Terms(w)
+
+
+class _Passage:
+    def __init__(self, **channels):
+        self.channels = {c: _Channel(w) for c, w in channels.items()}
+
+
+def test_level_gate_is_the_expected_deviance_rise():
+    # every ordinate signal (w = 1): E[d] rises by 2 (e^delta - 1 - delta) (exponential
+    # ordinates scaled by a = e^delta); a channel of noise only (w = 0) does not move, and the
+    # channels count once each
+    d = 0.3
+    exact = 2.0 * (math.exp(d) - 1.0 - d)
+    assert level_error_sq([_Passage(a=[1.0] * 50)], d) == pytest.approx(exact, rel=1e-12)
+    both = [_Passage(a=[1.0] * 50, b=[0.0] * 10), _Passage(a=[1.0] * 20, b=[0.0] * 5)]
+    assert level_error_sq(both, d) == pytest.approx(0.5 * exact, rel=1e-12)
+    # half the power is signal: a = 1 + (e^delta - 1) / 2
+    a = 1.0 + 0.5 * math.expm1(d)
+    assert level_error_sq([_Passage(a=[0.5] * 8)], d) == pytest.approx(
+        2.0 * (a - 1.0 - math.log(a)), rel=1e-12
+    )

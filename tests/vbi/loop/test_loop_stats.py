@@ -39,7 +39,9 @@ def _dataset(tmp_path, name, effect="none", *, known=True, seed=5):
 @pytest.mark.slow
 def test_a_mains_line_is_unexplained_and_named(tmp_path):
     # 50 Hz at 0.05 m/s^2 on the car-body channel (5 x its noise): the case, which the
-    # fixed floor called clean (e_all 0.038 against a clean-data level of 0.017)
+    # fixed floor called clean (e_all 0.038 against a clean-data level of 0.017). Measured
+    # (2026-12-23, seed 5): e_all 0.0438 against the 95 % level 0.0171 of 200 noise draws,
+    # every candidate rejected (best 8.4e-6 of |r|^2 against the threshold 7.7e-5): unexplained
     report = _loop(_dataset(tmp_path, "mains", "mains_line"))
     assert report.verdict == "unexplained", report.log
     assert report.effects == [], [e.candidate.label for e in report.effects]

@@ -232,6 +232,12 @@ def candidates(
         prior = 0.0
         if sig is not None and sig.broadband.kind == "common":
             prior = 6.0
+        elif sig is not None and not known_profile:
+            # with the profile unknown a level change raises every channel the profile drives
+            # but not the bridge's deterministic part: two or more channels off the same way
+            levels = [sig.broadband.per_channel[c].level_db for c in sig.broadband.channels]
+            if sum(x > 0 for x in levels) >= 2 or sum(x < 0 for x in levels) >= 2:
+                prior = 6.0
         out.append(
             Candidate(
                 "irregularity_level",

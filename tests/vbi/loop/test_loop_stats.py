@@ -69,6 +69,9 @@ def test_an_impulse_train_is_unexplained_and_named(tmp_path):
 
 @pytest.mark.slow
 def test_profile_unknown_irregularity_level_1_6_is_found_within_10_percent(tmp_path):
+    # measured (2026-12-23, seed 5): e_all 0.874 against the 95 % clean level 0.353 (the
+    # band-power form: 0.312 against 0.289); the level candidate's screening step explains 0.763
+    # of the residual, the most of any; the fit was not run to its end here
     report = _loop(_dataset(tmp_path, "level", "irregularity_level", known=False))
     assert report.form == "whittle"
     assert report.effects, [r.reason for r in report.rejected]
@@ -80,6 +83,10 @@ def test_profile_unknown_irregularity_level_1_6_is_found_within_10_percent(tmp_p
 
 @pytest.mark.slow
 def test_profile_unknown_stated_resolution_twice_found_a_quarter_not_claimed(tmp_path):
+    # measured (2026-12-23, seed 5): clean records e_all 0.307 within the 95 % level 0.353 of 8
+    # profile-and-noise draws, nothing added (33 simulations); resolution sd 0.213 dB, the loop
+    # claims 1.52 dB (the clean-data gate: 4.46 sd would be 0.95 dB); a quarter (factor 1.045):
+    # e_all 0.334, clean, nothing claimed. The twice case (factor 1.42) was not run to its end
     clean = _loop(_dataset(tmp_path, "clean", known=False))
     assert clean.verdict == "clean" and clean.effects == []
     sd_db, res_db = clean.resolution_db

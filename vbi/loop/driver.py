@@ -20,10 +20,16 @@ since one step from its null value cannot see a shifted resonance), fits the bes
    practical size.
 
 It then adds the effect to the model and looks for the next one; it stops when none passes or
-the error is at the level of clean data. The verdict is ``clean`` (nothing added and the
-declared model explains the records), ``explained`` (effects added, the error at the level of
-clean data) or ``unexplained`` (a residual remains: its channels, bands, lines and whether they
-scale with speed are listed).
+the error is at the level of clean data. The verdict follows the calibration (issue 21): the
+*clean-data level* is the ``clean_quantile`` quantile (95 %) of the same error measure on clean
+synthetic passages of the current model (time form: the model plus sensor noise only; whittle
+form: fresh profile draws plus noise, against the model's expected spectrum), per dataset and
+form. The verdict is ``clean`` (nothing added and ``e_all`` before within the declared model's
+clean-data level), ``explained`` (effects added, and ``e_all`` after within the final model's
+clean-data level, or above it with no structure left: no line family, no impulsive channel, no
+broadband ratio) or ``unexplained`` (anything else: what the signature stage saw of the
+remaining residual is listed: lines with their channels and whether they scale with speed,
+impulsive channels, channels above the clean level with their worst band).
 """
 
 from __future__ import annotations
@@ -47,6 +53,7 @@ from vbi.loop.holdout import effect_holdout, shift_holdout
 from vbi.loop.passages import Job, PassageSimulator
 from vbi.loop.residual import PassageResidual, combined_error
 from vbi.loop.signatures import Signatures, compute_signatures
+from vbi.loop.whittle import SMOOTH_BINS, level_resolution
 from vbi.overrides import apply_overrides
 from vbi.scenario import Scenario, load_scenario
 from vbi.systems.linear_vehicle import LinearVehicleModel
@@ -122,6 +129,13 @@ class LoopReport:
             ],
         }
 
+    #: the quantile of the clean-data errors that sets the clean-data level
+    clean_quantile: float = 0.95
+    #: the clean-data level of the declared model (``clean_error`` is the final model's)
+    clean_error_before: float = math.nan
+    #: whittle form: ``(sd, smallest detectable change)`` of the signal's power level [dB]
+    resolution_db: tuple[float, float] | None = None
+
     def findings(self) -> dict[str, Any]:
         """The ``findings.json`` document."""
         return {
@@ -146,6 +160,13 @@ class LoopReport:
             "error_definition": ERROR_DEFINITION[self.form],
             "threshold": self.threshold,
             "false_addition_rate": self.false_addition_rate,
+            "clean_quantile": self.clean_quantile,
+            "clean_error_before": self.clean_error_before,
+            "clean_error_after": self.clean_error,
+            "resolution_db": None
+            if self.resolution_db is None
+            else {"sd": self.resolution_db[0], "detectable": self.resolution_db[1]},
+            "expected_spectrum": EXPECTED_SPECTRUM.get(self.form, ""),
             "simulations": self.simulations,
             "time_shift_s": self.time_shift_s,
             "time_shift_max_s": self.time_shift_max_s,
@@ -161,11 +182,28 @@ ERROR_DEFINITION = {
     "spectral": "e^2 = sum_b (sqrt(P_m - P_noise) - sqrt(P_s))^2 / sum_b (P_m - P_noise) over "
     "third-octave band powers per channel and all passages; 'all' = sqrt(mean over channels "
     "of e^2)",
+    "whittle": "e^2 = mean_k d_k less its mean on clean draws (calibrated), d_k the F(2, nu) "
+    "Whittle deviance of u_k = I_k / S_k, the Hann-tapered periodogram of the record over the "
+    "model's expected spectrum (every other ordinate where the record is above its noise), per "
+    "channel over all passages; about (log of the power ratio)^2; 'all' = sqrt(mean over "
+    "channels of e^2)",
+}
+
+#: where the model's expected spectrum comes from, per form (the same for every channel)
+EXPECTED_SPECTRUM = {
+    "whittle": "ensemble: the mean of the model's periodograms over profile draws (fixed "
+    f"seeds), smoothed over {2 * SMOOTH_BINS + 1} Fourier frequencies, plus the white noise "
+    "spectrum; every channel",
 }
 
 
 def _speeds(ds: Dataset, sim: PassageSimulator) -> dict[str, float]:
     return {p.name: sim.scenario_for(Job(i)).vehicle.speed_mps for i, p in enumerate(ds.passages)}
+
+
+#: the chance threshold in units of one candidate's chance improvement: ``chi^2_1``'s 99 %
+#: quantile (the largest of about ten candidates' on a clean draw), times the margin
+CHANCE_CHI2 = 6.63
 
 
 def _wheel_radius(scenario: Scenario) -> float:
@@ -176,8 +214,36 @@ def _wheel_radius(scenario: Scenario) -> float:
     return float(r) if r is not None else 0.46
 
 
-def _errors(residuals: list[PassageResidual], form: str) -> dict[str, float]:
-    return {k: float(v) for k, v in combined_error(residuals, form).items()}
+def _pooled_sq(residuals: list[PassageResidual], form: str) -> dict[str, float]:
+    """Unclipped pooled ``e_c^2`` per channel (the duration-weighted sums of
+    :func:`vbi.loop.residual.error_table`)."""
+    out = {}
+    for c in residuals[0].channels:
+        parts = [(r.channels[c].duration_s, *r.channels[c]._parts(form)) for r in residuals]
+        num = sum(t * a for t, a, _ in parts)
+        den = sum(t * b for t, _, b in parts)
+        out[c] = num / den if den > 0 else math.nan
+    return out
+
+
+def _errors(
+    residuals: list[PassageResidual], form: str, offsets: dict[str, float] | None = None
+) -> dict[str, float]:
+    """The report's errors; in the whittle form, with ``offsets`` (the clean records' mean
+    ``e_c^2`` per channel, calibrated) taken off each channel's ``e_c^2``: a channel whose
+    response is mostly deterministic (a bridge under its moving load) has ordinates that
+    scatter less than exponential ones, and would otherwise pull ``e_all`` down."""
+    if form != "whittle" or not offsets:
+        return {k: float(v) for k, v in combined_error(residuals, form).items()}
+    e2 = {c: v - offsets.get(c, 0.0) for c, v in _pooled_sq(residuals, form).items()}
+    out = {c: math.sqrt(max(v, 0.0)) if math.isfinite(v) else math.nan for c, v in e2.items()}
+    finite = [v for v in e2.values() if math.isfinite(v)]
+    out["all"] = math.sqrt(max(float(np.mean(finite)), 0.0)) if finite else math.nan
+    return out
+
+
+#: clean profile draws of the calibration in the profile-unknown forms
+CLEAN_PROFILE_DRAWS = 8
 
 
 class _Calibration:
@@ -207,23 +273,25 @@ class _Calibration:
                                                                  obj.cutoffs[c], r))  # fmt: skip
                 out.append(np.concatenate(parts))
             return out
-        # unknown profile: fresh irregularity draws of the current model, with noise
+        # unknown profile: fresh irregularity draws of the current model (other seeds than the
+        # whittle form's ensemble), with noise, against the current model
         sim = obj.sim
-        k = max(2, min(self.draws, 6))
+        k = max(2, min(self.draws, CLEAN_PROFILE_DRAWS))
+        passages = list(range(len(ds.passages)))
         for d in range(k):
             seed = int(sim.scenario.irregularity.seed) + 7919 * (d + 1)
-            jobs = [Job(i, (("irregularity.seed", seed),)) for i in range(len(ds.passages))]
+            jobs = [Job(i, (("irregularity.seed", seed),)) for i in passages]
             data = sim.run(jobs)
-            res = []
-            for i, (p, dd) in enumerate(zip(ds.passages, data, strict=True)):
+            frames = []
+            for p, dd in zip(ds.passages, data, strict=True):
                 t = p.data.index.to_numpy(float)
                 fake = {}
                 for c in obj.channels:
                     col = obj.columns[c]
                     y = np.interp(t, dd.index.to_numpy(float), dd[col].to_numpy(float))
                     fake[c] = y + obj.noise[c] * self.rng.standard_normal(t.size)
-                frame = band_limit(pd.DataFrame(fake, index=p.data.index), obj.cutoffs)
-                res.append(obj.compare(i, frame, self.base.data[i]))
+                frames.append(band_limit(pd.DataFrame(fake, index=p.data.index), obj.cutoffs))
+            res = obj.residuals(self.base.data, passages, measured=frames)
             out.append(obj.vector(res))
             self.residual_sets.append(res)
         return out
@@ -242,10 +310,20 @@ class _Calibration:
                 best[i] = max(best[i], float(proj @ proj))
         return best
 
+    def offsets(self) -> dict[str, float] | None:
+        """Whittle form: the clean draws' mean unclipped ``e_c^2`` per channel."""
+        if self.obj.form != "whittle" or not self.residual_sets:
+            return None
+        sets = [_pooled_sq(res, "whittle") for res in self.residual_sets]
+        return {c: float(np.nanmean([s[c] for s in sets])) for c in sets[0]}
+
     def clean_errors(self) -> np.ndarray:
         """``e_all^2`` (the report's error) of each clean draw against the current model."""
-        if self.obj.form == "spectral":
-            return np.array([_errors(res, "spectral")["all"] ** 2 for res in self.residual_sets])
+        if self.obj.form != "time":
+            off = self.offsets()
+            return np.array(
+                [_errors(res, self.obj.form, off)["all"] ** 2 for res in self.residual_sets]
+            )
         return np.array([float(v @ v) for v in self.vectors]) - self._noise_floor()
 
     def _noise_floor(self) -> float:
@@ -292,6 +370,8 @@ def run_loop(
     min_improvement: float = 0.02,
     seed: int = 0,
     screen_enough: float = 0.9,
+    clean_quantile: float = 0.95,
+    form: str | None = None,
     log: Callable[[str], None] | None = None,
 ) -> LoopReport:
     """Run the measured-data loop on ``dataset`` (a folder or a loaded :class:`Dataset`).
@@ -318,13 +398,27 @@ def run_loop(
         Screening (in the order of the signatures' ranking) stops at a candidate whose
         Gauss-Newton step explains this fraction of the residual: no other can explain more
         than the rest.
+    clean_quantile : float
+        Quantile of the clean-data errors that sets the clean-data level of the verdict.
+    form : {"time", "whittle", "spectral"}, optional
+        The comparison (default ``"time"`` with the track profile known, ``"whittle"`` with
+        only its PSD declared; ``"spectral"``, third-octave band powers, on request).
     log : callable, optional
         Receives one line per step (progress).
     """
     say = log or (lambda _msg: None)
     ds = dataset if isinstance(dataset, Dataset) else load_dataset(dataset)
     scenario = load_scenario(ds.scenario)
-    form = "spectral" if scenario.irregularity.kind == "psd" else "time"
+    unknown = scenario.irregularity.kind == "psd"
+    form = form or ("whittle" if unknown else "time")
+    if form not in ERROR_DEFINITION or (form == "time") == unknown:
+        allowed = "'whittle' or 'spectral'" if unknown else "'time'"
+        raise ValueError(
+            f"form = {form!r}: allowed {allowed} (the track profile is "
+            f"{'unknown' if unknown else 'known'})"
+        )
+    if not 0.5 <= clean_quantile < 1.0:
+        raise ValueError(f"clean_quantile = {clean_quantile!r}: allowed 0.5 <= q < 1")
     n_workers = workers or os.cpu_count() or 1
     sim = PassageSimulator(scenario, ds, workers=n_workers)
     sim.check()  # every passage can run, before the first simulation
@@ -347,15 +441,42 @@ def run_loop(
         rejected: list[Rejected] = []
         current = base
         threshold, false_rate, clean_err = 0.0, 0.0, 0.0
+        offsets: dict[str, float] | None = None
+        clean_before = math.nan
         radius = _wheel_radius(scenario)
+        resolution = None
         for round_ in range(max_effects + 1):
             cal = _Calibration(obj, current, rng, calibration_draws)
             clean_e2 = cal.clean_errors()
-            clean_err = float(np.sqrt(max(np.quantile(clean_e2, 0.95), 0.0)))
-            e_now = _errors(current.residuals, form)["all"]
+            clean_err = float(np.sqrt(max(np.quantile(clean_e2, clean_quantile), 0.0)))
+            offsets = cal.offsets()
+            if form == "whittle":  # |r|^2 of clean records (deterministic channels: below 2 gamma)
+                obj.noise_floor = float(np.mean([float(v @ v) for v in cal.vectors]))
+            if round_ == 0:
+                clean_before = clean_err
+                if offsets is not None:
+                    error_before = _errors(base.residuals, form, offsets)
+                    by_passage_before = {
+                        r.passage: _errors([r], form, offsets) for r in base.residuals
+                    }
+            if round_ == 0 and form == "whittle":
+                z = math.sqrt(margin * CHANCE_CHI2)
+                # the clean draws' e_all^2 is about 0 in mean (offsets): a change must raise it
+                # past the quantile before the loop screens
+                gate = float(np.quantile(clean_e2, clean_quantile))
+                resolution = level_resolution(base.residuals, z, gate)
+                note(
+                    f"whittle form: power level resolved to {resolution[0]:.3g} dB (sd); "
+                    f"smallest level change the loop claims {resolution[1]:.3g} dB"
+                )
+            e_now = _errors(current.residuals, form, offsets)["all"]
+            note(
+                f"clean-data level ({100 * clean_quantile:g} % of {clean_e2.size} clean draws): "
+                f"{clean_err:.4g}; e_all = {e_now:.4g}"
+            )
             if round_ == max_effects:
                 break
-            if e_now <= max(clean_err, min_improvement):
+            if e_now <= clean_err:
                 note(f"e_all = {e_now:.4g} is at the level of clean data ({clean_err:.3g})")
                 break
             sig = compute_signatures(current.residuals, _speeds(ds, sim), radius, form=form)
@@ -382,7 +503,9 @@ def run_loop(
             screened.sort(key=lambda s: -s[0])
             found = None
             for _score, _frac, c, x1, _ in screened[:max_candidates]:
-                result = _try(obj, c, passages, x1, current, threshold, min_improvement, form)
+                result = _try(
+                    obj, c, passages, x1, current, threshold, min_improvement, form, offsets
+                )
                 if isinstance(result, Rejected):
                     rejected.append(result)
                     note(f"  reject {c.label}: {result.reason}")
@@ -399,21 +522,22 @@ def run_loop(
             current = _register(obj, obj.evaluate(None, None, passages), passages, note)
             note(
                 f"accept {found.candidate.label} {found.parameters}: e_all = "
-                f"{_errors(current.residuals, form)['all']:.4g}"
+                f"{_errors(current.residuals, form, offsets)['all']:.4g}"
             )
-        error_after = _errors(current.residuals, form)
-        by_passage_after = {r.passage: _errors([r], form) for r in current.residuals}
-        ok = max(1.5 * clean_err, min_improvement, 0.1)
-        if not accepted and error_before["all"] <= ok:
-            verdict = "clean"
-        elif accepted and error_after["all"] <= ok:
-            verdict = "explained"
-        else:
-            verdict = "unexplained"
-        unexplained = (
-            []
-            if verdict != "unexplained"
-            else _remaining(current.residuals, _speeds(ds, sim), radius, form, ok)
+        error_after = _errors(current.residuals, form, offsets)
+        by_passage_after = {r.passage: _errors([r], form, offsets) for r in current.residuals}
+        remaining = _remaining(
+            current.residuals, _speeds(ds, sim), radius, form, clean_err, offsets
+        )
+        structured = any(u["kind"] != "broadband" for u in remaining)
+        verdict = decide_verdict(
+            bool(accepted), error_before["all"], error_after["all"], clean_before, clean_err,
+            structured,
+        )  # fmt: skip
+        unexplained = [] if verdict != "unexplained" else remaining
+        note(
+            f"verdict: {verdict} (e_all {error_before['all']:.4g} -> {error_after['all']:.4g}; "
+            f"clean-data level {clean_before:.4g} -> {clean_err:.4g})"
         )
         character = {}
         if verdict == "unexplained" and form == "time":
@@ -422,7 +546,6 @@ def run_loop(
                 character[r.passage] = describe(
                     r, sc_p, vehicle_model(sc_p), ds.model_columns, obj.shift_s[p], obj.noise
                 )
-        note(f"verdict: {verdict}")
         return LoopReport(
             dataset=ds,
             scenario=scenario,
@@ -447,9 +570,47 @@ def run_loop(
             time_shift_max_s=obj.shift_bound_s,
             shift_held_out=shift_holdout(obj, current, passages),
             character=character,
+            clean_quantile=clean_quantile,
+            clean_error_before=clean_before,
+            resolution_db=resolution,
         )
     finally:
         sim.close()
+
+
+def decide_verdict(
+    accepted: bool,
+    error_before: float,
+    error_after: float,
+    clean_before: float,
+    clean_after: float,
+    structured: bool,
+) -> str:
+    """The loop's verdict from its calibration (module docstring).
+
+    Parameters
+    ----------
+    accepted : bool
+        Effects were added.
+    error_before, error_after : float
+        ``e_all`` of the declared and of the final model.
+    clean_before, clean_after : float
+        The clean-data levels of the two models (the calibrated quantile, same measure).
+    structured : bool
+        The signature stage sees structure in the final residual (a line family, an impulsive
+        channel).
+
+    Returns
+    -------
+    str
+        ``"clean"`` (nothing added, ``error_before <= clean_before``), ``"explained"`` (added,
+        and ``error_after <= clean_after`` or no structure left) or ``"unexplained"``.
+    """
+    if not accepted:
+        return "clean" if error_before <= clean_before else "unexplained"
+    if error_after <= clean_after or not structured:
+        return "explained"
+    return "unexplained"
 
 
 def _try(
@@ -461,6 +622,7 @@ def _try(
     threshold: float,
     min_improvement: float,
     form: str,
+    offsets: dict[str, float] | None = None,
 ) -> AcceptedEffect | Rejected:
     """Fit ``c`` and apply the three acceptance tests (module docstring)."""
     n = len(obj.dataset.passages)
@@ -468,8 +630,8 @@ def _try(
         res = fit(obj, c, passages, x0=x1)
     except Exception as exc:  # noqa: BLE001 - a failed fit rejects the candidate
         return Rejected(c.label, f"fit failed: {exc}", 0.0)
-    e0 = _errors(current.residuals, form)["all"]
-    e1 = _errors(res.evaluation.residuals, form)["all"]
+    e0 = _errors(current.residuals, form, offsets)["all"]
+    e1 = _errors(res.evaluation.residuals, form, offsets)["all"]
     gain = res.cost_start - res.cost
     if gain <= threshold:
         return Rejected(
@@ -587,11 +749,31 @@ def _remaining(
     radius: float,
     form: str,
     ok: float,
+    offsets: dict[str, float] | None = None,
 ) -> list[dict[str, Any]]:
-    """What remains: per channel with a large error, its worst bands and lines."""
-    errors = _errors(residuals, form)
+    """What the signature stage sees in the residual: its line families (channels, frequency,
+    whether they scale with speed), impulsive channels (``kind = "impulsive"``: kurtosis of
+    the residual, or of the record over the model's), and each channel whose error exceeds
+    ``ok`` with its worst band (``kind = "broadband"``)."""
+    errors = _errors(residuals, form, offsets)
     sig: Signatures = compute_signatures(residuals, speeds, radius, form=form)
     out: list[dict[str, Any]] = []
+    for ch in sig.impulsive_channels:
+        imp = [i for i in sig.impulsiveness if i.channel == ch]
+        out.append(
+            {
+                "channel": ch,
+                "kind": "impulsive",
+                "excess_kurtosis": max(
+                    i.kurtosis_residual
+                    if form == "time"
+                    else i.kurtosis_measured - i.kurtosis_model
+                    for i in imp
+                ),
+                "passages": [i.passage for i in imp if i.impulsive],
+                "scales_with_speed": None,
+            }
+        )
     for fam in sig.families:
         f = float(fam.frequency_hz)
         out.append(
@@ -601,6 +783,7 @@ def _remaining(
                 "frequency_hz": f,
                 "scales_with_speed": fam.kind == "wheel_order",
                 "kind": fam.kind,
+                "passages": list(fam.passages),
             }
         )
     for ch, e in errors.items():

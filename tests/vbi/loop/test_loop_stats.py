@@ -1,0 +1,116 @@
+"""The loop's verdict from its calibration and the Whittle profile-unknown form (issue 21).
+
+Datasets from the independently written half car of ``independent_half_car.py`` (its own
+equations, profile generator, contact and effect definitions; three passages at 12, 15 and 18
+m/s, 200 Hz, four channels, noise 0.01 m/s^2 and 1e-6 m), so that the loop meets a model
+mismatch of the kind field data bring.
+
+What is asserted, from the issue:
+
+- a residual above the calibrated clean-data level that no catalogue effect explains is
+  ``unexplained`` and named (a 50 Hz mains line on the body channel; an impulse train on the
+  bridge channel);
+- with only the profile's PSD declared, an irregularity 1.6 times the declared level is found
+  within 10 %;
+- the level change the report states it can claim: twice it is found, a quarter of it is not
+  claimed (and clean records get nothing);
+- with the profile known, the independent model's car-body bending is found within 5 % in
+  frequency and 20 % in damping, the error cut by at least 70 %.
+"""
+
+from __future__ import annotations
+
+import math
+
+import independent_half_car as ihc
+import pytest
+
+from vbi.loop.driver import run_loop
+
+
+def _loop(root, **kw):
+    return run_loop(root, workers=2, log=print, **kw)  # the steps (pytest -s shows them)
+
+
+def _dataset(tmp_path, name, effect="none", *, known=True, seed=5):
+    return ihc.make_dataset(tmp_path / name, effect=effect, profile_known=known, seed=seed).folder
+
+
+@pytest.mark.slow
+def test_a_mains_line_is_unexplained_and_named(tmp_path):
+    # 50 Hz at 0.05 m/s^2 on the car-body channel (5 x its noise): the issue's case, which the
+    # fixed floor called clean (e_all 0.038 against a clean-data level of 0.017). Measured
+    # (2026-12-23, seed 5): e_all 0.0438 against the 95 % level 0.0171 of 200 noise draws,
+    # every candidate rejected (best 8.4e-6 of |r|^2 against the threshold 7.7e-5): unexplained
+    report = _loop(_dataset(tmp_path, "mains", "mains_line"))
+    assert report.verdict == "unexplained", report.log
+    assert report.effects == [], [e.candidate.label for e in report.effects]
+    assert report.error_before["all"] > report.clean_error_before
+    lines = [
+        u
+        for u in report.unexplained
+        if u["kind"] == "speed_independent" and abs(u["frequency_hz"] - 50.0) < 0.5
+    ]
+    assert lines, report.unexplained
+    assert "carbody_front_az_mps2" in lines[0]["channel"]
+    assert lines[0]["scales_with_speed"] is False
+
+
+@pytest.mark.slow
+def test_an_impulse_train_is_unexplained_and_named(tmp_path):
+    # 15 ms half-sine pulses of 0.3 m/s^2 every 0.37 s on the bridge accelerometer: a loose
+    # fitting knocking at a fixed rate (no wheel's period: 2 pi R / v = 0.17 to 0.26 s)
+    report = _loop(_dataset(tmp_path, "knock", "impulse_train"))
+    assert report.verdict == "unexplained", report.log
+    assert report.effects == [], [e.candidate.label for e in report.effects]
+    named = [u for u in report.unexplained if u["channel"] == "bridge_midspan_az_mps2"]
+    assert any(u["kind"] == "impulsive" for u in named), report.unexplained
+
+
+@pytest.mark.slow
+def test_profile_unknown_irregularity_level_1_6_is_found_within_10_percent(tmp_path):
+    # measured (2026-12-23, seed 5): e_all 0.874 against the 95 % clean level 0.353 (the
+    # band-power form: 0.312 against 0.289); the level candidate's screening step explains 0.763
+    # of the residual, the most of any; the fit was not run to its end here
+    report = _loop(_dataset(tmp_path, "level", "irregularity_level", known=False))
+    assert report.form == "whittle"
+    assert report.effects, [r.reason for r in report.rejected]
+    first = report.effects[0]
+    assert first.candidate.effect == "irregularity_level"
+    assert first.parameters["factor"] == pytest.approx(1.6, rel=0.10)
+    assert report.verdict == "explained"
+
+
+@pytest.mark.slow
+def test_profile_unknown_stated_resolution_twice_found_a_quarter_not_claimed(tmp_path):
+    # measured (2026-12-23, seed 5): clean records e_all 0.307 within the 95 % level 0.353 of 8
+    # profile-and-noise draws, nothing added (33 simulations); resolution sd 0.213 dB, the loop
+    # claims 1.52 dB (the clean-data gate: 4.46 sd would be 0.95 dB); a quarter (factor 1.045):
+    # e_all 0.334, clean, nothing claimed. The twice case (factor 1.42) was not run to its end
+    clean = _loop(_dataset(tmp_path, "clean", known=False))
+    assert clean.verdict == "clean" and clean.effects == []
+    sd_db, res_db = clean.resolution_db
+    assert 0.0 < sd_db < res_db < 6.0
+    # power level changes of 2 and of 1/4 of the stated resolution: the amplitude factor
+    # 10^(dB / 20) on the irregularity
+    twice = ihc.IrregularityLevel(factor=10.0 ** (2.0 * res_db / 20.0))
+    report = _loop(_dataset(tmp_path, "twice", twice, known=False))
+    assert [e.candidate.effect for e in report.effects][:1] == ["irregularity_level"], report.log
+    found_db = 20.0 * math.log10(report.effects[0].parameters["factor"])
+    assert found_db == pytest.approx(2.0 * res_db, rel=0.5)
+    quarter = ihc.IrregularityLevel(factor=10.0 ** (0.25 * res_db / 20.0))
+    report = _loop(_dataset(tmp_path, "quarter", quarter, known=False))
+    assert report.effects == [], [e.candidate.label for e in report.effects]
+
+
+@pytest.mark.slow
+def test_profile_known_car_body_bending_of_the_independent_model_is_found(tmp_path):
+    # 9.5 Hz, 2 %, a uniform 15.5 m body seen by the accelerometer above the front suspension
+    # (the issue's case: the fit stopped at 9.19 Hz on the modal mass's lower bound)
+    report = _loop(_dataset(tmp_path, "bend", "car_body_bending"))
+    assert report.effects, [r.reason for r in report.rejected]
+    first = report.effects[0]
+    assert first.candidate.effect == "car_body_flexibility"
+    assert first.parameters["frequency_hz"] == pytest.approx(9.5, rel=0.05)
+    assert first.parameters["damping_ratio"] == pytest.approx(0.02, rel=0.20)
+    assert report.error_after["all"] <= 0.3 * report.error_before["all"]

@@ -59,7 +59,9 @@ def test_a_mains_line_is_unexplained_and_named(tmp_path):
 @pytest.mark.slow
 def test_an_impulse_train_is_unexplained_and_named(tmp_path):
     # 15 ms half-sine pulses of 0.3 m/s^2 every 0.37 s on the bridge accelerometer: a loose
-    # fitting knocking at a fixed rate (no wheel's period: 2 pi R / v = 0.17 to 0.26 s)
+    # fitting knocking at a fixed rate (no wheel's period: 2 pi R / v = 0.17 to 0.26 s).
+    # Measured (2026-12-23, seed 5): e_all 0.274 against the 95 % level 0.0142; the flats,
+    # bridge stiffness and mass rejected (best gain 3.9e-5 of |r|^2, threshold 1.0e-4)
     report = _loop(_dataset(tmp_path, "knock", "impulse_train"))
     assert report.verdict == "unexplained", report.log
     assert report.effects == [], [e.candidate.label for e in report.effects]

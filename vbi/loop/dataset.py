@@ -25,9 +25,11 @@ are given, the record wins (it is measured through the same filter as the compar
 ``noise_rms`` alone is taken as the noise in the compared band, not rescaled.
 
 ``[dataset] time_shift_max_s``: the bound of each passage's arrival-time shift, which the loop
-fits first (:mod:`vbi.loop.registration`; default :data:`DEFAULT_TIME_SHIFT_MAX_S`, or a
-quarter of the shortest record if that is less; 0 turns registration off); it must be shorter
-than every record.
+then fits first (:mod:`vbi.loop.registration`; records cut by hand: :data:`DEFAULT_TIME_SHIFT_MAX_S`
+is the usual bound); it must be shorter than every record. Not declared, the records are on
+the model's clock and nothing is registered: a shift registered against a model that lacks an
+effect is biased by it and moves that effect's phase (the catalogue's out-of-round wheel:
+phases 0.75 to 0.84 rad against 0.70 with a default bound of 0.5 s).
 
 Lines are counted from 1 as an editor shows them; in a passage file the header is line 1 and
 the first data row is line 2.
@@ -72,7 +74,7 @@ TIME_COLUMN = "time_s"
 MIN_SAMPLES = 16
 """Default least number of samples of a passage (Welch spectra need several segments)."""
 DEFAULT_TIME_SHIFT_MAX_S = 0.5
-"""Default bound of the arrival-time shift [s] (hand-cut windows: +-0.1 s is typical)."""
+"""Usual bound of the arrival-time shift of hand-cut windows [s] (+-0.1 s is typical)."""
 
 _TOP_KEYS = ("dataset", "passage", "channel")
 _DATASET_KEYS = ("name", "scenario", "description", "noise_record", "time_shift_max_s")
@@ -207,12 +209,9 @@ class Dataset:
 
     @property
     def shift_bound_s(self) -> float:
-        """Bound of the arrival-time shift [s]: ``time_shift_max_s`` as declared, else
-        :data:`DEFAULT_TIME_SHIFT_MAX_S` or a quarter of the shortest record, the lesser."""
-        if self.time_shift_max_s is not None:
-            return self.time_shift_max_s
-        shortest = min(float(p.time_s[-1] - p.time_s[0]) for p in self.passages)
-        return min(DEFAULT_TIME_SHIFT_MAX_S, 0.25 * shortest)
+        """Bound of the arrival-time shift [s]: ``time_shift_max_s`` as declared, else 0 (the
+        records are on the model's clock: nothing is registered)."""
+        return self.time_shift_max_s if self.time_shift_max_s is not None else 0.0
 
     def channel(self, name: str) -> Channel:
         """The channel called ``name`` (KeyError listing the names otherwise)."""

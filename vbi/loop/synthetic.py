@@ -34,6 +34,7 @@ def make_dataset(
     name: str = "synthetic",
     files: Mapping[str, str] | None = None,
     hidden: Sequence[str] = (),
+    time_shift_max_s: float | None = None,
 ) -> Path:
     """Simulate ``passages`` of the declared ``scenario`` with the ``truth`` effects, add
     Gaussian noise, and write the dataset folder ``root``.
@@ -62,6 +63,8 @@ def make_dataset(
         Extra files to write beside the scenario: ``{file name: text}`` (a profile CSV).
     hidden : sequence of str
         Of those, the files only the truth uses: removed once the records are made.
+    time_shift_max_s : float, optional
+        ``[dataset] time_shift_max_s`` (records whose arrival time the loop registers).
 
     Returns
     -------
@@ -97,6 +100,7 @@ def make_dataset(
         name=name,
         passages=written,
         channels=[Channel(ch, col, noise) for ch, col, noise in channels],
+        time_shift_max_s=time_shift_max_s,
     )
     return root
 
@@ -422,7 +426,7 @@ def shifted_moving_force_dataset(
     ``i`` the train arrives ``shifts_s[i]`` [s] later than the declared model says (simulated
     from ``start_m - v shift``, declared at ``start_m``), with the ``truth`` effects,
     ``per_passage`` truth overrides and the ``channels`` (default
-    :data:`MOVING_FORCE_CHANNELS`)."""
+    :data:`MOVING_FORCE_CHANNELS`); ``[dataset] time_shift_max_s = 0.5``."""
     declared = dict(scenario or moving_force_scenario())
     start = float(declared["vehicle"]["start_m"])
     passages = [{"vehicle.speed_kmh": float(v)} for v in speeds_kmh]
@@ -440,4 +444,5 @@ def shifted_moving_force_dataset(
         truth=truth,
         truth_per_passage=per,
         seed=seed,
+        time_shift_max_s=0.5,
     )

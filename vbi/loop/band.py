@@ -63,9 +63,41 @@ def lowpass(values: ArrayLike, fs: float, cutoff_hz: float) -> NDArray[np.float6
     return sosfiltfilt(sos, x, axis=0, padlen=pad)
 
 
+#: the largest distance of a time stamp from the uniform grid through the first and last,
+#: as a share of the step: stamps written with fewer digits than the step carries (the
+#: Lerelva records' 1/1024 s printed to 1e-5 s, off the grid by up to 0.51 % of the step) are
+#: uniform; a dropped or repeated sample (a whole step) is not
+GRID_JITTER = 0.1
+
+
+def uniform_rate(t: np.ndarray) -> float | None:
+    """Sampling rate of uniformly sampled time stamps, or None if they are not uniform.
+
+    Parameters
+    ----------
+    t : ndarray
+        Increasing time stamps [s], two or more.
+
+    Returns
+    -------
+    float or None
+        ``(n - 1) / (t[-1] - t[0])`` [Hz] when every stamp lies within ``GRID_JITTER`` steps
+        of the uniform grid ``t[0] + i (t[-1] - t[0]) / (n - 1)`` (the rate from the whole
+        record, not a step rounded in the file), else None.
+    """
+    t = np.asarray(t, dtype=float)
+    n = t.size
+    if n < 2 or not t[-1] > t[0]:
+        return None
+    dt = (t[-1] - t[0]) / (n - 1)
+    grid = t[0] + dt * np.arange(n)
+    return float(1.0 / dt) if np.max(np.abs(t - grid)) <= GRID_JITTER * dt else None
+
+
 def _rate(index: pd.Index) -> float:
     t = index.to_numpy(dtype=float)
-    return float(1.0 / np.median(np.diff(t)))
+    fs = uniform_rate(t)
+    return fs if fs is not None else float(1.0 / np.median(np.diff(t)))
 
 
 def band_limit(frame: pd.DataFrame, cutoffs: Mapping[str, float | None]) -> pd.DataFrame:

@@ -53,7 +53,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from vbi.loop.band import noise_levels
+from vbi.loop.band import GRID_JITTER, noise_levels, uniform_rate
 
 __all__ = [
     "DATASET_FILE",
@@ -361,13 +361,6 @@ def _positive(v: Any, what: str, key: str, path: Path, line: int | None, hint: s
     return float(v)
 
 
-def _uniform_rate(t: np.ndarray) -> float | None:
-    """``1 / median(dt)`` if every step is within 0.1 % of the median step, else None."""
-    dt = np.diff(t)
-    med = float(np.median(dt))
-    return 1.0 / med if np.max(np.abs(dt - med)) <= 1e-3 * med else None
-
-
 def _check_band(
     channels: Sequence[Channel],
     records: Sequence[tuple[Path, pd.DataFrame]],
@@ -380,12 +373,13 @@ def _check_band(
             continue
         line = loc.key("channel", i, "lowpass_hz")
         for rpath, frame in records:
-            fs = _uniform_rate(frame.index.to_numpy(dtype=float))
+            fs = uniform_rate(frame.index.to_numpy(dtype=float))
             if fs is None:
                 raise DatasetError(
                     f"{_where(path, line)}: [[channel]] #{i + 1} ({ch.name!r}) lowpass_hz needs "
-                    f"uniformly sampled records; {rpath} has steps that differ from its median "
-                    "step by more than 0.1 %"
+                    f"uniformly sampled records; {rpath} has time stamps more than "
+                    f"{GRID_JITTER:g} of a step off the uniform grid through its first and last "
+                    "(a dropped, repeated or irregular sample)"
                 )
             if ch.lowpass_hz >= 0.5 * fs:
                 raise DatasetError(

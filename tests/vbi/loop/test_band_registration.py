@@ -167,3 +167,16 @@ def test_shifted_windows_of_a_moving_force_dataset_are_registered_within_one_sam
             assert held[p][c]["held_out"] < 0.05
     # registered, the declared model explains the records: before it, it does not
     assert report.error_before["all"] < 0.05
+
+
+def test_time_stamps_printed_with_fewer_digits_than_the_step_are_uniform():
+    # the Lerelva records: 1/1024 s printed to 1e-5 s, so the steps read 9.7e-4 to 9.8e-4 s
+    # (1 % apart) while every stamp is within 5e-6 s (0.51 % of a step) of the uniform grid
+    from vbi.loop.band import uniform_rate
+
+    t = np.round(np.arange(24576) / 1024.0, 5)
+    assert np.ptp(np.diff(t)) > 0.009 * np.median(np.diff(t))
+    # (n - 1) / span: the last stamp rounded by up to 5e-6 s in 24 s; measured 1.43e-7
+    assert uniform_rate(t) == pytest.approx(1024.0, rel=5e-7)
+    dropped = np.delete(t, 5000)  # a dropped sample: a whole step off the grid
+    assert uniform_rate(dropped) is None

@@ -71,6 +71,9 @@ class AcceptedEffect:
     overrides: list[dict]
     #: leave-one-channel-out of its per-passage parameters (:func:`vbi.loop.holdout.effect_holdout`)
     held_out_channels: dict[str, Any] = field(default_factory=dict)
+    #: leave-one-passage-out per held-out passage: the shared parameters fitted without it
+    #: (``parameters``) and its error per channel without and with the effect (``error``)
+    held_out_passages: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass
@@ -124,6 +127,7 @@ class LoopReport:
                     "effect": e.candidate.label,
                     "passages": dict(zip(names, e.held_out, strict=False)),
                     "channels": e.held_out_channels,
+                    "without_each_passage": e.held_out_passages,
                 }
                 for e in self.effects
             ],
@@ -650,7 +654,7 @@ def _try(
             f"{p.name} = {res.x[i]:.4g} +- {res.std[i]:.2g} (null {p.null:g})" for i, p in nulls
         )
         return Rejected(c.label, f"parameter not away from its null value: {names}", gain)
-    held = _held_out(obj, c, passages, res)
+    held, held_detail = _held_out(obj, c, passages, res, form)
     if held is not None and (sum(held) <= 0.0 or sum(h > 0 for h in held) < len(held) / 2):
         return Rejected(
             c.label,
@@ -690,14 +694,16 @@ def _try(
             name = obj.dataset.passages[own].name
             params.setdefault(p.name, {})[name] = float(res.x[i])
             unc.setdefault(p.name, {})[name] = float(res.std[i])
-    return AcceptedEffect(c, params, unc, gain, held or [], overrides, held_channels)
+    return AcceptedEffect(c, params, unc, gain, held or [], overrides, held_channels, held_detail)
 
 
 def _held_out(
-    obj: Objective, c: Candidate, passages: list[int], full: FitResult
-) -> list[float] | None:
+    obj: Objective, c: Candidate, passages: list[int], full: FitResult, form: str
+) -> tuple[list[float] | None, dict[str, Any]]:
     """Leave-one-passage-out gains of ``|r|^2`` on each held-out passage (``None``: one
-    passage, no held-out test).
+    passage, no held-out test), and per held-out passage the shared parameters fitted without
+    it and its error per channel (``e_c``) without and with the effect: the error on a passage
+    the fit did not see, and whether the fitted values are stable across passage subsets.
 
     The shared parameters without passage ``h`` are one Gauss-Newton step from the fit on all
     passages using only the other passages' rows of its Jacobian (the one-step approximation
@@ -706,7 +712,7 @@ def _held_out(
     simulated: ``|r_h|^2`` of the model without the effect less that with it.
     """
     if len(passages) < 2 or full.jac is None:
-        return None
+        return None, {}
     n = len(obj.dataset.passages)
     ent = layout(c, n)
     rows = _rows_by_passage(obj, full.evaluation, passages)
@@ -715,6 +721,7 @@ def _held_out(
     lo, hi = np.array([p.lower for p, _ in ent]), np.array([p.upper for p, _ in ent])
     shared = np.array([own is None for _, own in ent])
     gains = []
+    detail: dict[str, Any] = {}
     for h in passages:
         train = np.concatenate([rows[p] for p in passages if p != h])
         x = full.x.copy()
@@ -728,10 +735,22 @@ def _held_out(
             pred = r[hr] + jac[np.ix_(hr, np.flatnonzero(cols))] @ (x[cols] - full.x[cols])
             step, *_ = np.linalg.lstsq(jac[np.ix_(hr, own)], -pred, rcond=None)
             x[own] = np.clip(x[own] + step, lo[own], hi[own])
-        null = obj.evaluate(None, None, [h]).vector
-        with_effect = obj.evaluate(c, x, [h]).vector
+        null_ev = obj.evaluate(None, None, [h])
+        with_ev = obj.evaluate(c, x, [h])
+        null, with_effect = null_ev.vector, with_ev.vector
         gains.append(float(null @ null - with_effect @ with_effect))
-    return gains
+        before, after = null_ev.residuals[0].channels, with_ev.residuals[0].channels
+        detail[obj.dataset.passages[h].name] = {
+            "parameters": {p.name: float(x[i]) for i, (p, own) in enumerate(ent) if own is None},
+            "error": {
+                ch: {
+                    "without": before[ch].error(form),
+                    "with": after[ch].error(form),
+                }
+                for ch in before
+            },
+        }
+    return gains, detail
 
 
 def _rows_by_passage(obj: Objective, ev: Evaluation, passages: list[int]) -> dict[int, np.ndarray]:

@@ -116,6 +116,40 @@ def _registration_and_holdouts(report: LoopReport) -> list[str]:
         for p, row in table.items():
             for ch, v in row.items():
                 out.append(f"| {p} | {ch} | {v['fitted_on_all']:.4g} | {v['held_out']:.4g} |")
+    return out + _passage_holdout(held["effects"])
+
+
+def _passage_holdout(effects: list[dict]) -> list[str]:
+    """Leave one passage out: each effect's shared parameters fitted without each passage
+    (are they stable across passage subsets?) and that passage's error per channel."""
+    rows = [(e["effect"], e.get("without_each_passage") or {}) for e in effects]
+    rows = [(name, d) for name, d in rows if d]
+    if not rows:
+        return []
+    out = [
+        "",
+        "## Leave one passage out",
+        "",
+        "Each effect's shared parameters fitted on the other passages (one Gauss-Newton step "
+        "from the fit on all), and the error per channel of the passage left out, which the "
+        "fit did not see: without the effect (the model before it) and with it.",
+    ]
+    for name, detail in rows:
+        chans = list(next(iter(detail.values()))["error"])
+        pars = list(next(iter(detail.values()))["parameters"])
+        out += ["", f"`{name}`:", ""]
+        out.append(
+            "| passage left out | "
+            + " | ".join(pars + [f"{c} without / with" for c in chans])
+            + " |"
+        )
+        out.append("|---" * (1 + len(pars) + len(chans)) + "|")
+        for p, d in detail.items():
+            cells = [f"{d['parameters'][k]:.4g}" for k in pars]
+            cells += [
+                f"{d['error'][c]['without']:.4g} / {d['error'][c]['with']:.4g}" for c in chans
+            ]
+            out.append(f"| {p} | " + " | ".join(cells) + " |")
     return out
 
 

@@ -41,6 +41,16 @@ def test_a_sensor_gain_fitted_on_one_dataset_predicts_another(tmp_path, capsys):
     (effect,) = findings["effects"]
     assert (effect["effect"], effect["target"]) == ("sensor", "ub")
     assert effect["parameters"]["gain"] == pytest.approx(1.25, rel=0.01)  # measured 2e-4
+    # leave one passage out: the gain fitted on the other passage alone is the same (it enters
+    # linearly: the one-step leave-one-out is exact), and the passage it did not see falls from
+    # the declared model's 0.2 to the noise
+    loo = findings["held_out"]["effects"][0]["without_each_passage"]
+    assert set(loo) == {"pass_1", "pass_2"}
+    for row in loo.values():
+        assert row["parameters"]["gain"] == pytest.approx(1.25, rel=0.01)
+        assert row["error"]["ub"]["without"] == pytest.approx(0.2, abs=0.005)
+        assert row["error"]["ub"]["with"] < 0.01
+    assert "## Leave one passage out" in (out / "report.md").read_text()
     updated = tomllib.loads((out / "scenario_updated.toml").read_text())
     # the fitted factor multiplies the declared gain, never replaces it
     assert updated["sensors"]["gain"][COL] == pytest.approx(1.1 * 1.25, rel=0.01)

@@ -46,6 +46,8 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
             "vbi.overrides",
             "vbi.state_info",
             "vbi.validation",
+            # the facts of one run derived once (prepared vehicle, reach, duration, extents)
+            "vbi.run_plan",
             "vbi.diagram_graph",
             "vbi.backcalc_scenario",
             # the coupled Diagram linearized about equilibrium, response PSDs (issue 13)

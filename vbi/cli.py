@@ -71,7 +71,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     folder = RunFolder(out, overwrite=args.overwrite)
     folder.open()  # writable and not in the way: checked before any computation
     try:
-        files, result = _run_into(folder.path, scenario, overrides, args, path)
+        files, result = _run_into(folder.path, plan, overrides, args, path)
         names = {k: Path(p).relative_to(folder.path) for k, p in files.items()}
         final = folder.commit()
     except BaseException:
@@ -95,17 +95,19 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _run_into(tmp: Path, scenario, overrides: dict, args: argparse.Namespace, path: Path):
+def _run_into(tmp: Path, plan, overrides: dict, args: argparse.Namespace, path: Path):
     # lazy: the subcommands import drake and the package on demand (fast --help, psd)
-    """Simulate and write every file of the run into ``tmp``; (files, result)."""
+    """Simulate the checked ``plan`` (:func:`vbi.validation.check_runnable`) and write every
+    file of the run into ``tmp``; (files, result)."""
     from vbi.diagram import build_coupled_model
     from vbi.plots import plot_acceleration_psd, plot_paper_panels, plot_time_histories
     from vbi.progress import ProgressReporter
     from vbi.simulate import run
 
+    scenario = plan.scenario
     if not args.quiet:
         print(f"vbi: running {scenario.name} ({path})")
-    model = build_coupled_model(scenario)
+    model = build_coupled_model(plan)  # from the plan: nothing derived or checked again
     reporter = (
         None if args.quiet else ProgressReporter(model.duration_s, interval_s=args.progress_every)
     )

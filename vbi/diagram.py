@@ -30,17 +30,24 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Adder, ConstantVectorSource, LogVectorOutput, MatrixGain
 
 from bridges.modal_model import ModalModel
-from vbi import kinds
-from vbi.config import ScenarioError, from_table
+from vbi.config import ScenarioError
 from vbi.motion import FixedLoadsMotion, VehicleMotion
+from vbi.run_plan import ResolvedRun, resolve_run
 from vbi.scenario import Scenario
 from vbi.scenario_parts import build_alignment, build_irregularity, build_modal_model
+from vbi.signals import BRIDGE_ACCELERATION_CUTOFF_HZ
 from vbi.systems.modal_bridge import ModalBridge
 from vbi.systems.tyre_set import RUNNING
-from vbi.systems.vehicle_kind import LoggedPort, VehicleHandles, VehicleKind, VehicleSetup
+from vbi.systems.vehicle_kind import (
+    LoggedPort,
+    SummaryQuantity,
+    VehicleHandles,
+    VehicleKind,
+    VehicleSetup,
+)
 from vbi.track.load_spread import load_spread
 
-__all__ = ["CoupledModel", "LoggedPort", "bridge_columns", "build_coupled_model"]
+__all__ = ["CoupledModel", "LoggedPort", "bridge_columns", "bridge_summary", "build_coupled_model"]
 
 
 @dataclass
@@ -68,6 +75,15 @@ class CoupledModel:
     logged : dict of str to LoggedPort
     motion : VehicleMotion
     kind : VehicleKind
+    plan : RunPlan or None
+        The checked plan the model was built from (:func:`vbi.validation.check_runnable`);
+        ``None`` for a model built from a scenario (:func:`vbi.simulate.run` checks it then).
+    summary : tuple of tuple of SummaryQuantity
+        The declared summary quantities in their order (:func:`vbi.results.summarize`): the
+        bridge's first (:func:`bridge_summary`), the vehicle's
+        (:attr:`VehicleHandles.summary <vbi.systems.vehicle_kind.VehicleHandles.summary>`), the
+        bridge's last; the kind's derived quantities (:attr:`VehicleKind.summary`) come after
+        the first group.
     """
 
     scenario: Scenario
@@ -82,6 +98,8 @@ class CoupledModel:
     logged: dict[str, LoggedPort] = field(default_factory=dict)
     motion: VehicleMotion = field(default_factory=FixedLoadsMotion)
     kind: VehicleKind | None = None
+    plan: Any = None
+    summary: tuple[tuple[SummaryQuantity, ...], ...] = ()
 
     def state_names(self) -> list[str]:
         """Names of the Diagram's continuous state variables in state-vector order."""
@@ -99,14 +117,17 @@ class CoupledModel:
 
 
 def build_coupled_model(
-    scenario: Scenario, *, irregularity_input: bool = False, rigid_deck: bool = False
+    scenario: Scenario | Any, *, irregularity_input: bool = False, rigid_deck: bool = False
 ) -> CoupledModel:
     """Build the coupled Diagram of ``scenario``.
 
     Parameters
     ----------
-    scenario : Scenario
-        The scenario.
+    scenario : Scenario or RunPlan
+        The scenario, or the plan :func:`vbi.validation.check_runnable` returned for it: the
+        prepared vehicle, its reach, the duration, the irregularity's extent (and the modal
+        model, where the checks built it) are taken from the plan, nothing is derived again.
+        A scenario is resolved here (:func:`vbi.run_plan.resolve_run`), not checked.
     irregularity_input : bool
         Export the contact's irregularity input as the Diagram input port ``"irregularity"``
         (2 nc: ``r`` [m] then ``dr/dt`` [m/s] per contact) instead of the scenario's profile
@@ -125,30 +146,27 @@ def build_coupled_model(
         The Diagram, its systems, the logged ports and the duration [s] (by default until the
         last contact leaves the bridge).
     """
+    plan = None
+    if isinstance(scenario, ResolvedRun):
+        resolved = scenario
+    elif isinstance(scenario, Scenario):
+        resolved = resolve_run(scenario)
+    else:  # a RunPlan (vbi.validation imports this module)
+        plan, resolved = scenario, scenario.resolved
+    scenario = resolved.scenario
     v_cfg, sim = scenario.vehicle, scenario.simulation
-    kind = kinds.get_kind(v_cfg.kind)
-    params = from_table(kind.parameters, v_cfg.parameters, "vehicle.parameters")
-    prepared = kind.prepare(params, v_cfg)
-    modal = build_modal_model(scenario.bridge, scenario.base_dir).with_load_spread(
+    kind, prepared, reach = resolved.kind, resolved.prepared, resolved.reach
+    duration = resolved.duration_s
+    modal = plan.modal if plan is not None and plan.modal is not None else None
+    if modal is None:
+        modal = build_modal_model(scenario.bridge, scenario.base_dir)
+    modal = modal.with_load_spread(
         load_spread(scenario.track.load_spread_kernel, scenario.track.load_spread_m)
     )
-    reach = kind.reach(prepared)
-    speed = v_cfg.speed_mps
-    duration = sim.duration_s
-    if duration is None:
-        duration = (modal.length_m - v_cfg.start_m + reach.last_contact_m) / speed
-        if duration <= 0:
-            raise ScenarioError(
-                f"vehicle.start_m = {v_cfg.start_m} puts the vehicle past the bridge end "
-                f"({modal.length_m} m): give simulation.duration_s or a smaller start"
-            )
     profile = None
-    if "irregularity" in kind.scenario_keys and not irregularity_input:
+    if resolved.profile_extent_m is not None and not irregularity_input:
         profile = build_irregularity(
-            scenario.irregularity,
-            scenario.base_dir,
-            v_cfg.start_m - reach.behind_m,
-            v_cfg.start_m + speed * duration + reach.ahead_m,
+            scenario.irregularity, scenario.base_dir, *resolved.profile_extent_m
         )
     builder = DiagramBuilder()
     setup = VehicleSetup(
@@ -177,6 +195,7 @@ def build_coupled_model(
     deck_in = handles.deck_kinematics
     if surface_shift is not None:
         deck_in = surface_shift.get_input_port(0)  # the bridge's (or rigid deck's) share
+    first, last = (), ()
     if rigid_deck:
         bridge = None
         if deck_in is not None:
@@ -189,6 +208,7 @@ def build_coupled_model(
         if bridge is None:
             bridge = _add_bridge(builder, modal, replace(handles, deck_kinematics=deck_in))
         logged = {**_bridge_logged(bridge), **handles.logged}
+        first, last = bridge_summary(bridge.sensor_names)
     for item in logged.values():
         item.sink = LogVectorOutput(item.port, builder, 1.0 / sim.output_rate_hz)
     diagram = builder.Build()
@@ -206,6 +226,8 @@ def build_coupled_model(
         logged=logged,
         motion=handles.motion,
         kind=kind,
+        plan=plan,
+        summary=(first, handles.summary, last),
     )
 
 
@@ -309,6 +331,43 @@ def bridge_columns(
             f"bridge_{k}_lateral_acceleration_mps2" for k in sensor_names
         ]
     return columns
+
+
+def bridge_summary(
+    sensor_names: list[str],
+) -> tuple[tuple[SummaryQuantity, ...], tuple[SummaryQuantity, ...]]:
+    """The bridge's summary quantities at its mid-span sensors (the spans' own
+    ``span<k>_midspan``, and any sensor named ``midspan`` or ``<name>_midspan``), those that
+    come first in a summary and those that come last: the least and largest deflection and
+    the largest |acceleration|; then the largest |lateral deflection| and the largest
+    |acceleration| and |lateral acceleration| low-passed at
+    :data:`~vbi.signals.BRIDGE_ACCELERATION_CUTOFF_HZ` (seed 003's bridge quantities). Columns of
+    :func:`bridge_columns`."""
+    mid = [k for k in sensor_names if f"_{k}".endswith("_midspan")]
+    columns = bridge_columns(mid, [], False, True)
+
+    def q(name, unit, output, statistic, cutoff=None) -> SummaryQuantity:
+        return SummaryQuantity(name, unit, output, statistic, tuple(columns[output]), cutoff)
+
+    fc = BRIDGE_ACCELERATION_CUTOFF_HZ
+    low = f"lowpass_{fc:g}Hz"
+    first = (
+        q("bridge_midspan_min_displacement_m", "m", "bridge_displacement", "min"),
+        q("bridge_midspan_max_displacement_m", "m", "bridge_displacement", "max"),
+        q("bridge_midspan_max_abs_acceleration_mps2", "m/s^2", "bridge_acceleration", "max_abs"),
+    )
+    last = (
+        q("bridge_midspan_max_abs_lateral_displacement_m", "m", "bridge_lateral", "max_abs"),
+        q(
+            f"bridge_midspan_max_abs_acceleration_{low}_mps2", "m/s^2", "bridge_acceleration",
+            "max_abs_lowpass", fc,
+        ),
+        q(
+            f"bridge_midspan_max_abs_lateral_acceleration_{low}_mps2", "m/s^2",
+            "bridge_lateral_acceleration", "max_abs_lowpass", fc,
+        ),
+    )  # fmt: skip
+    return first, last
 
 
 def _bridge_logged(bridge: ModalBridge) -> dict[str, LoggedPort]:

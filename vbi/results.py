@@ -11,7 +11,8 @@ import numpy as np
 import pandas as pd
 
 from vbi.provenance import file_sha256, manifest, seeds
-from vbi.signals import lowpass
+from vbi.signals import BRIDGE_ACCELERATION_CUTOFF_HZ, lowpass  # noqa: F401 (vbi.plots)
+from vbi.systems.vehicle_kind import SummaryQuantity
 
 if TYPE_CHECKING:
     from vbi.diagram import CoupledModel
@@ -30,8 +31,10 @@ class Result:
         Logged outputs, indexed by ``time_s``; column names carry their units
         (``bridge_span1_midspan_displacement_m``, ``vehicle_body_z_acceleration_mps2``...).
     summary : dict
-        Named peaks: ``bridge_midspan_min_displacement_m``, ``vehicle_max_abs_acceleration_mps2``
-        and, per column, ``<column>:max``, ``:min``, ``:peak`` (max |x|), ``:rms``.
+        The quantities the bridge and the vehicle kind declare
+        (``bridge_midspan_min_displacement_m``, ``vehicle_max_abs_acceleration_mps2``...:
+        :func:`summarize`) and, per column, ``<column>:max``, ``:min``, ``:peak`` (max |x|),
+        ``:rms``.
     stats : dict
         Wall time, real-time factor, steps and derivative evaluations of the run.
     warnings : list of str
@@ -133,25 +136,22 @@ def _jsonable(x: Any) -> Any:
 
 
 def summarize(data: pd.DataFrame, model: CoupledModel | None = None) -> dict[str, float]:
-    """Named peak values and per-column max/min/peak/RMS of a result table."""
+    """The declared summary quantities of ``model`` and per-column max/min/peak/RMS.
+
+    The quantities are those the bridge and the vehicle kind declare
+    (:attr:`CoupledModel.summary`: name, unit, logged output, columns, statistic), in their
+    order, with the kind's derived quantities (:attr:`VehicleKind.summary`) after the bridge's
+    first group; nothing is inferred from column names. A quantity whose columns the table
+    does not hold is left out. Then, per column, ``<column>:max``, ``:min``, ``:peak``
+    (max |x|) and ``:rms``.
+    """
     out: dict[str, float] = {}
-    mid_disp = [c for c in data.columns if c.endswith("_midspan_displacement_m")]
-    if mid_disp:
-        out["bridge_midspan_min_displacement_m"] = float(data[mid_disp].min().min())
-        out["bridge_midspan_max_displacement_m"] = float(data[mid_disp].max().max())
-    mid_acc = [c for c in data.columns if c.endswith("_midspan_acceleration_mps2")]
-    if mid_acc:
-        out["bridge_midspan_max_abs_acceleration_mps2"] = float(data[mid_acc].abs().max().max())
-    if model is not None and model.kind is not None:
-        out.update(model.kind.summary(data, model.vehicle_model))
-    forces = [c for c in data.columns if c.endswith("_force_N")]
-    if forces:
-        out["contact_max_force_N"] = float(data[forces].max().max())
-        out["contact_min_force_N"] = float(data[forces].min().min())
-    status = [c for c in data.columns if c.endswith("_in_contact")]
-    if status:
-        out["contact_lift_off_fraction"] = float(1.0 - data[status].to_numpy().mean())
-    out.update(_paper_peaks(data))
+    if model is not None:
+        groups = model.summary or ((),)
+        for k, group in enumerate(groups):
+            out.update(summary_values(group, data, model.logged))
+            if k == 0 and model.kind is not None:
+                out.update(model.kind.summary(data, model.vehicle_model))
     values = data.to_numpy()
     for j, col in enumerate(data.columns):
         x = values[:, j]
@@ -162,72 +162,39 @@ def summarize(data: pd.DataFrame, model: CoupledModel | None = None) -> dict[str
     return out
 
 
-#: cut-off of the low-pass applied to bridge accelerations in the summaries (seed 003) [Hz]
-BRIDGE_ACCELERATION_CUTOFF_HZ = 20.0
-
-
-def _paper_peaks(data: pd.DataFrame) -> dict[str, float]:
-    """Seed 003's output quantities of a multibody (tyred) vehicle, each peak with its unit.
-
-    Tyre columns ``tyre_<name>_{Fy_N,Fz_N,Mz_Nm}`` (``drive`` / ``guide`` in the name), point
-    accelerations ``vehicle_<point>_<direction>_acceleration_<unit>`` of
-    :class:`~vbi.sensors_3d.PointAccelerometers`, bridge mid-span series; bridge accelerations
-    also low-passed at 20 Hz (:func:`vbi.signals.lowpass`, zero phase).
-    """
+def summary_values(
+    quantities: tuple[SummaryQuantity, ...], data: pd.DataFrame, logged: dict[str, Any]
+) -> dict[str, float]:
+    """Each of ``quantities`` (:class:`~vbi.systems.vehicle_kind.SummaryQuantity`) from the
+    columns of ``data`` it names (all of its logged output's, ``logged[output].columns``,
+    when it names none), in the table's column order; those with no such column are left
+    out, as a low-pass of fewer than two samples."""
     out: dict[str, float] = {}
-    cols = list(data.columns)
-
-    def pick(*parts: str, end: str) -> list[str]:
-        return [c for c in cols if c.endswith(end) and all(p in c for p in parts)]
-
-    def peak(name: str, selected: list[str], how: str = "abs") -> None:
-        if not selected:
-            return
-        x = data[selected].to_numpy()
-        out[name] = float(
-            np.max(np.abs(x)) if how == "abs" else (np.max(x) if how == "max" else np.min(x))
-        )
-
-    drive_fz = pick("tyre_", "_drive_", end="_Fz_N")
-    peak("driving_tyre_max_radial_force_N", drive_fz, "max")
-    peak("driving_tyre_min_radial_force_N", drive_fz, "min")
-    if drive_fz:
-        x = data[drive_fz].to_numpy()
-        out["driving_tyre_max_radial_force_amplitude_N"] = float(
-            np.max(0.5 * (x.max(axis=0) - x.min(axis=0)))
-        )
-    peak("guide_tyre_max_radial_force_N", pick("tyre_", "_guide_", end="_Fz_N"), "max")
-    peak("driving_tyre_max_abs_side_force_N", pick("tyre_", "_drive_", end="_Fy_N"))
-    peak("driving_tyre_max_abs_aligning_torque_Nm", pick("tyre_", "_drive_", end="_Mz_Nm"))
-    for direction in ("vertical", "lateral"):
-        peak(
-            f"car_body_floor_max_abs_{direction}_acceleration_mps2",
-            pick("_floor_", end=f"_{direction}_acceleration_mps2"),
-        )
-    for direction in ("roll", "pitch"):
-        peak(
-            f"car_body_max_abs_{direction}_acceleration_radps2",
-            pick("_body_cg_", end=f"_{direction}_acceleration_radps2"),
-        )
-    peak(
-        "bogie_max_abs_vertical_acceleration_mps2",
-        pick("_bogie_", end="_vertical_acceleration_mps2"),
-    )
-    peak(
-        "bridge_midspan_max_abs_lateral_displacement_m", pick(end="_midspan_lateral_displacement_m")
-    )
-    if len(data) > 1:
-        t = data.index.to_numpy(dtype=float)
-        fs = 1.0 / float(np.median(np.diff(t)))
-        fc = BRIDGE_ACCELERATION_CUTOFF_HZ
-        for tag, end in (
-            ("", "_midspan_acceleration_mps2"),
-            ("lateral_", "_midspan_lateral_acceleration_mps2"),
-        ):
-            selected = pick("bridge_", end=end)
-            if selected:
-                x = lowpass(data[selected].to_numpy(), fs, fc)
-                out[f"bridge_midspan_max_abs_{tag}acceleration_lowpass_20Hz_mps2"] = float(
-                    np.max(np.abs(x))
-                )
+    for q in quantities:
+        port = logged.get(q.output)
+        if port is None:
+            continue
+        wanted = set(port.columns if q.columns is None else q.columns)
+        cols = [c for c in data.columns if c in wanted]
+        if not cols or (q.statistic == "max_abs_lowpass" and len(data) < 2):
+            continue
+        out[q.name] = _statistic(q, data, cols)
     return out
+
+
+def _statistic(q: SummaryQuantity, data: pd.DataFrame, cols: list[str]) -> float:
+    x = data[cols].to_numpy()
+    if q.statistic == "max":
+        return float(np.max(x))
+    if q.statistic == "min":
+        return float(np.min(x))
+    if q.statistic == "max_abs":
+        return float(np.max(np.abs(x)))
+    if q.statistic == "max_half_range":
+        return float(np.max(0.5 * (x.max(axis=0) - x.min(axis=0))))
+    if q.statistic == "fraction_zero":
+        return float(1.0 - x.mean())
+    # max_abs_lowpass (SummaryQuantity checks the name)
+    t = data.index.to_numpy(dtype=float)
+    fs = 1.0 / float(np.median(np.diff(t)))
+    return float(np.max(np.abs(lowpass(x, fs, q.cutoff_hz))))

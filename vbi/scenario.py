@@ -352,8 +352,46 @@ class Scenario:
             current.update(sub)
             top[table] = from_table(TABLES[table], current, table)
         out = dataclasses.replace(self, **top)
+        if out.vehicle is self.vehicle and _PREPARED in self.__dict__:
+            object.__setattr__(out, _PREPARED, self.__dict__[_PREPARED])  # same vehicle table
         validate(out)
         return out
+
+    def __getstate__(self) -> dict[str, Any]:
+        # the prepared vehicle (prepare_vehicle's cache) is not part of the scenario's value
+        return {k: v for k, v in self.__dict__.items() if k != _PREPARED}
+
+
+#: attribute of a :class:`Scenario` holding :func:`prepare_vehicle`'s result (not a field:
+#: it is no part of the scenario's value, its equality, hash or ``dataclasses.asdict``)
+_PREPARED = "_prepared_vehicle"
+
+
+def prepare_vehicle(scenario: Scenario) -> Any:
+    """The vehicle kind's description of ``scenario``'s vehicle (``kind.prepare``), computed
+    once per ``[vehicle]`` table: kept on the scenario and on the copies
+    :meth:`Scenario.replace` makes without a change of the ``[vehicle]`` table.
+
+    Raises
+    ------
+    ScenarioError
+        The kind's parameters or its own consistency checks (matrix shapes, loads and
+        offsets...) fail.
+    """
+    v = scenario.vehicle
+    kind = kinds.get_kind(v.kind)
+    cached = scenario.__dict__.get(_PREPARED)
+    if cached is not None and cached[0] is v and cached[1] is kind:
+        return cached[2]
+    params = from_table(kind.parameters, v.parameters, "vehicle.parameters")
+    try:
+        prepared = kind.prepare(params, v)
+    except ScenarioError:
+        raise
+    except ValueError as exc:
+        raise ScenarioError(f"vehicle.parameters ({v.kind}): {exc}") from None
+    object.__setattr__(scenario, _PREPARED, (v, kind, prepared))
+    return prepared
 
 
 TABLES: dict[str, type] = {
@@ -474,13 +512,7 @@ def validate(scenario: Scenario) -> None:
     _check_strain_keys(scenario, kind)
     if v.parameters and not dataclasses.fields(kind.parameters):
         raise ScenarioError(f"vehicle.parameters do not apply to vehicle.kind = {v.kind!r}")
-    params = from_table(kind.parameters, v.parameters, "vehicle.parameters")
-    try:  # the kind's own consistency checks (matrix shapes, loads and offsets...)
-        prepared = kind.prepare(params, v)
-    except ScenarioError:
-        raise
-    except ValueError as exc:
-        raise ScenarioError(f"vehicle.parameters ({v.kind}): {exc}") from None
+    prepared = prepare_vehicle(scenario)  # the kind's own consistency checks
     if kind.needs_alignment and scenario.track.segments:
         alignment_from_tables(
             scenario.track.segments,

@@ -5,6 +5,10 @@ from __future__ import annotations
 import numpy as np
 from scipy.signal import butter, filtfilt
 
+#: cut-off of the low-pass applied to bridge accelerations in the summaries and figures
+#: (seed 003 low-passes them at 20 Hz) [Hz]
+BRIDGE_ACCELERATION_CUTOFF_HZ = 20.0
+
 
 def lowpass(x, fs: float, fc: float, order: int = 4) -> np.ndarray:
     """Zero-phase Butterworth low-pass of ``x`` (along axis 0).

@@ -26,7 +26,7 @@ from vbi.run_warnings import run_warnings
 from vbi.scenario import Scenario
 from vbi.sensor_effects import apply_sensor_effects, check_columns
 from vbi.state_info import describe_state
-from vbi.validation import check_runnable
+from vbi.validation import RunPlan, check_runnable
 
 __all__ = [
     "INTEGRATOR_ORDER",
@@ -142,7 +142,7 @@ def _state_check(model: CoupledModel, limit: float):
 
 def simulate(
     *,
-    scenario: Scenario,
+    scenario: Scenario | RunPlan,
     integrator: str | None = None,
     time_step_s: float | None = None,
     fixed_step: bool | None = None,
@@ -156,6 +156,8 @@ def simulate(
     With ``simulation.steady_start`` (multibody vehicles) the run starts instead in
     quasi-static steady motion at speed (:func:`solve_steady_motion`, from the static
     equilibrium). Keyword arguments override the scenario's ``[simulation]`` table.
+    ``scenario`` may be the plan :func:`vbi.validation.check_runnable` returned for it (no
+    override then): the run is not checked or derived again.
 
     ``progress`` (e.g. a :class:`vbi.progress.ProgressReporter`) is called with the
     simulated time [s] after every integrator step; it does not change the integration.
@@ -186,32 +188,40 @@ def simulate(
         ).items()
         if v is not None
     }
-    if overrides:
-        scenario = scenario.replace(**overrides)
-    plan = check_runnable(scenario)  # the whole validation pass before anything is built
-    return _integrate(build_coupled_model(scenario), progress, plan.spans_m)
+    if isinstance(scenario, RunPlan):
+        if overrides:
+            raise TypeError(
+                "simulate(scenario=plan, ...): the keyword overrides apply to a scenario, not "
+                f"to a checked plan (got {', '.join(sorted(overrides))})"
+            )
+        plan = scenario
+    else:
+        if overrides:
+            scenario = scenario.replace(**overrides)
+        plan = check_runnable(scenario)  # the whole validation pass before anything is built
+    return _integrate(build_coupled_model(plan), progress, plan)
 
 
 def run(model: CoupledModel, *, progress: Callable[[float], None] | None = None) -> Result:
     """Integrate a built :class:`CoupledModel` (see :func:`simulate`); ``progress`` is called
     with the simulated time [s] after every step (from the step monitor, so the steps are
-    those of a run without it). The model's scenario is checked first
+    those of a run without it). A model built from a checked plan
+    (:attr:`CoupledModel.plan`) runs on it; one built from a scenario is checked first
     (:func:`vbi.validation.check_runnable`)."""
-    plan = check_runnable(model.scenario)
-    return _integrate(model, progress, plan.spans_m)
+    plan = model.plan if model.plan is not None else check_runnable(model.scenario)
+    return _integrate(model, progress, plan)
 
 
 def _integrate(
-    model: CoupledModel,
-    progress: Callable[[float], None] | None,
-    spans_m: tuple[float, ...] | None = None,
+    model: CoupledModel, progress: Callable[[float], None] | None, plan: RunPlan | None = None
 ) -> Result:
-    """Integrate ``model`` and summarize; ``spans_m`` [m] (default: the bridge's whole
-    length) for the deflection warning (:func:`vbi.run_warnings.run_warnings`)."""
+    """Integrate ``model`` and summarize; the plan's spans [m] (without a plan: the bridge's
+    whole length) for the deflection warning (:func:`vbi.run_warnings.run_warnings`)."""
     sim = model.scenario.simulation
-    # the validation pass checked these columns before the build where it knew them (its
-    # RunPlan.columns); a multibody kind's and a library line's are known from the model only
-    check_columns(model.scenario.sensors, [c for p in model.logged.values() for c in p.columns])
+    if plan is None or plan.columns is None:
+        # the validation pass checked these columns before the build where it knew them (its
+        # RunPlan.columns); a multibody kind's and a library line's are known from the model
+        check_columns(model.scenario.sensors, [c for p in model.logged.values() for c in p.columns])
     exponential = sim.integrator in EXPONENTIAL_INTEGRATORS
     context = model.diagram.CreateDefaultContext()
     t0 = time.perf_counter()
@@ -292,11 +302,12 @@ def _integrate(
         "fixed_step": bool(sim.fixed_step or sim.integrator not in ERROR_CONTROLLED),
         "time_step_s": step,
     }
-    spans = spans_m if spans_m is not None else (model.modal_model.length_m,)
     return Result(
         scenario=model.scenario,
         data=data,
         summary=summarize(data, model),
         stats=stats,
-        warnings=run_warnings(data, spans),
+        warnings=run_warnings(
+            data, plan.spans_m if plan is not None else (model.modal_model.length_m,)
+        ),
     )

@@ -61,14 +61,13 @@ from typing import Any
 
 import numpy as np
 
-from bridges.library import get_bridge
 from bridges.modal_model import ModalModel
-from vbi import kinds
-from vbi.config import ScenarioError, from_table
+from vbi.config import ScenarioError
 from vbi.diagram import bridge_columns
 from vbi.exponential import EXPONENTIAL_INTEGRATORS
-from vbi.file_checks import check_modal_table, check_profile_csv
+from vbi.file_checks import check_profile_csv
 from vbi.integrators import ERROR_CONTROLLED, INTEGRATOR_ORDER, step_amplification
+from vbi.run_plan import BridgeExtent, ResolvedRun, resolve_run
 from vbi.scenario import Scenario
 from vbi.scenario_parts import build_modal_model
 from vbi.sensor_effects import check_columns
@@ -81,14 +80,14 @@ from vehicles.linear_kinds import build_contact_law
 #: over too few steps for it to matter (an explicit Euler step on a lightly damped beam grows
 #: every mode a little) is allowed, a mode that would grow tenfold is not
 MAX_GROWTH = 10.0
+#: longest default duration [s] (simulated time until the last contact leaves the bridge)
+MAX_DEFAULT_DURATION_S = 3600.0
 #: fewest integration steps of a run
 MIN_STEPS = 10
 #: fewest logged samples of a run
 MIN_SAMPLES = 10
 #: fewest steps for a contact to cross the shortest span
 STEPS_PER_SPAN = 10
-#: longest default duration [s] (simulated time until the last contact leaves the bridge)
-MAX_DEFAULT_DURATION_S = 3600.0
 #: most integration steps of a run
 MAX_STEPS = 10**8
 #: most bridge modes
@@ -140,6 +139,14 @@ class RunPlan:
         Things changed or worth knowing (a clipped wavelength...).
     columns : tuple of str or None
         The columns the run logs (``None``: known only once the model is built).
+    resolved : ResolvedRun or None
+        The run's facts (:func:`vbi.run_plan.resolve_run`): the scenario, the vehicle kind,
+        its prepared description and reach, the bridge's extent, the irregularity's extent.
+        The assembly and the simulation take them from here (:func:`build_coupled_model
+        <vbi.diagram.build_coupled_model>` given this plan derives nothing again).
+    modal : ModalModel or None
+        The bridge's modal model where the checks built it (simply supported spans, a modal
+        table, a span line when a check needs it), for the assembly to reuse.
     """
 
     duration_s: float
@@ -160,6 +167,44 @@ class RunPlan:
     files: tuple[str, ...] = ()
     notes: tuple[str, ...] = field(default_factory=tuple)
     columns: tuple[str, ...] | None = None
+    resolved: ResolvedRun | None = field(default=None, repr=False, compare=False)
+    modal: ModalModel | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def scenario(self) -> Scenario:
+        """The scenario the plan is for."""
+        return self._resolved.scenario
+
+    @property
+    def kind(self) -> VehicleKind:
+        """The vehicle kind."""
+        return self._resolved.kind
+
+    @property
+    def prepared(self) -> Any:
+        """The kind's description of the vehicle (``kind.prepare``, run once)."""
+        return self._resolved.prepared
+
+    @property
+    def reach(self) -> Reach:
+        """How far the contacts reach about ``vehicle.start_m`` [m]."""
+        return self._resolved.reach
+
+    @property
+    def profile_extent_m(self) -> tuple[float, float] | None:
+        """``(start, end)`` [m] of the irregularity the run covers (``None``: none read)."""
+        return self._resolved.profile_extent_m
+
+    @property
+    def integrator(self) -> str:
+        """The integrator of the run."""
+        return self.scenario.simulation.integrator
+
+    @property
+    def _resolved(self) -> ResolvedRun:
+        if self.resolved is None:
+            raise ValueError("this RunPlan was made without its resolved run (resolved=None)")
+        return self.resolved
 
     def lines(self) -> list[str]:
         """What was checked, one line each (``vbi validate`` prints them)."""
@@ -189,57 +234,6 @@ def _size(n: float) -> str:
             return f"{n:.3g} {unit}"
         n /= 1024
     return f"{n:.3g} TiB"  # pragma: no cover
-
-
-@dataclass(frozen=True)
-class _Bridge:
-    length_m: float
-    spans_m: tuple[float, ...]
-    spans_key: str
-    n_sensors: int
-    n_grid: int
-    files: tuple[str, ...] = ()
-
-
-def _bridge(scenario: Scenario) -> _Bridge:
-    """The bridge's extent from its table (no modal model built)."""
-    b = scenario.bridge
-    if b.kind in ("simply_supported", "span_line"):
-        spans = tuple(b.spans_m)
-        return _Bridge(sum(spans), spans, "bridge.spans_m", len(spans), 0)
-    if b.kind == "library":
-        spec = get_bridge(b.name)
-        spans = tuple(s.length_m for s in spec.spans)
-        key = f"the spans of bridge.name = {b.name!r}"
-        return _Bridge(float(spec.pier_stations_m[-1]), spans, key, len(spans), 0)
-    table = check_modal_table("bridge.table", b.table, scenario.base_dir)
-    note = f"bridge.table {table.path}: {table.n_modes} modes on {table.n_grid} stations"
-    key = f"the bridge of bridge.table = {b.table!r}"
-    return _Bridge(table.length_m, (table.length_m,), key, table.n_sensors, table.n_grid, (note,))
-
-
-def _duration(scenario: Scenario, reach: Reach, bridge: _Bridge) -> tuple[float, bool]:
-    """The run's duration [s] and whether it is the default one (as the assembly sets it)."""
-    sim, v = scenario.simulation, scenario.vehicle
-    speed = v.speed_mps
-    if sim.duration_s is not None:
-        return sim.duration_s, False
-    duration = (bridge.length_m - v.start_m + reach.last_contact_m) / speed
-    if duration <= 0:
-        raise ScenarioError(
-            f"vehicle.start_m = {v.start_m:g} m puts the whole vehicle (its last contact "
-            f"{reach.last_contact_m:g} m behind start_m) past the bridge end at "
-            f"{bridge.length_m:g} m: the vehicle never meets the bridge; give a start_m below "
-            f"{bridge.length_m + reach.last_contact_m:g} m"
-        )
-    if duration > MAX_DEFAULT_DURATION_S:
-        raise ScenarioError(
-            f"vehicle.start_m = {v.start_m:g} m at vehicle.speed_kmh = {v.speed_kmh:g} gives a "
-            f"default duration (until the last contact leaves the bridge) of {duration:.4g} s, "
-            f"more than the limit of {MAX_DEFAULT_DURATION_S:g} s of simulated time: start "
-            f"closer to the bridge (s = 0) or give simulation.duration_s"
-        )
-    return duration, True
 
 
 def _check_time(scenario: Scenario, duration: float, default: bool) -> tuple[int, int]:
@@ -291,7 +285,7 @@ def _contact_offsets(prepared: Any) -> tuple[np.ndarray | None, str]:
 
 def _check_motion(
     scenario: Scenario,
-    bridge: _Bridge,
+    bridge: BridgeExtent,
     offsets: tuple[np.ndarray | None, str],
     reach: Reach,
     duration: float,
@@ -351,7 +345,7 @@ def _check_motion(
 
 
 def _check_alignment(
-    scenario: Scenario, kind: VehicleKind, bridge: _Bridge, front_m: float
+    scenario: Scenario, kind: VehicleKind, bridge: BridgeExtent, front_m: float
 ) -> None:
     """The ``[track]`` segments of a 3D vehicle cover the run on the bridge (module rules)."""
     segments = scenario.track.segments
@@ -373,7 +367,7 @@ def _check_alignment(
         )
 
 
-def _check_sensors(scenario: Scenario, bridge: _Bridge) -> None:
+def _check_sensors(scenario: Scenario, bridge: BridgeExtent) -> None:
     for name, s in scenario.bridge.sensors_m.items():
         if not 0.0 <= s <= bridge.length_m:
             raise ScenarioError(
@@ -629,19 +623,19 @@ def check_runnable(scenario: Scenario) -> RunPlan:
         The first check that fails, naming the key, its value and what is allowed.
     """
     sim, v = scenario.simulation, scenario.vehicle
-    kind: VehicleKind = kinds.get_kind(v.kind)
-    params = from_table(kind.parameters, v.parameters, "vehicle.parameters")
-    try:
-        prepared = kind.prepare(params, v)
-    except ScenarioError:
-        raise
-    except ValueError as exc:
-        raise ScenarioError(f"vehicle.parameters ({v.kind}): {exc}") from None
     _check_modes(scenario)
-    reach = kind.reach(prepared)
-    bridge = _bridge(scenario)
+    resolved = resolve_run(scenario)
+    kind, prepared, reach = resolved.kind, resolved.prepared, resolved.reach
+    bridge = resolved.bridge
     _check_sensors(scenario, bridge)
-    duration, default = _duration(scenario, reach, bridge)
+    duration, default = resolved.duration_s, resolved.default_duration
+    if default and duration > MAX_DEFAULT_DURATION_S:
+        raise ScenarioError(
+            f"vehicle.start_m = {v.start_m:g} m at vehicle.speed_kmh = {v.speed_kmh:g} gives a "
+            f"default duration (until the last contact leaves the bridge) of {duration:.4g} s, "
+            f"more than the limit of {MAX_DEFAULT_DURATION_S:g} s of simulated time: start "
+            f"closer to the bridge (s = 0) or give simulation.duration_s"
+        )
     steps, samples = _check_time(scenario, duration, default)
     offsets = _contact_offsets(prepared)
     notes: list[str] = []
@@ -657,9 +651,8 @@ def check_runnable(scenario: Scenario) -> RunPlan:
         _check_stability(scenario, steps, modal)
     files = list(bridge.files)
     profile_samples = 0
-    if "irregularity" in kind.scenario_keys:
-        need = (v.start_m - reach.behind_m, v.start_m + v.speed_mps * duration + reach.ahead_m)
-        profile_samples = _check_irregularity(scenario, need, files, notes)
+    if resolved.profile_extent_m is not None:
+        profile_samples = _check_irregularity(scenario, resolved.profile_extent_m, files, notes)
     # sizes: states, logged table, model
     n_modes = scenario.bridge.n_modes
     directions = 3 if kind.multibody and scenario.bridge.kind == "library" else 1
@@ -722,4 +715,6 @@ def check_runnable(scenario: Scenario) -> RunPlan:
         files=tuple(files),
         notes=tuple(notes),
         columns=logged,
+        resolved=resolved,
+        modal=modal,
     )

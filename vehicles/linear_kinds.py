@@ -19,7 +19,6 @@ from contextvars import ContextVar
 from dataclasses import dataclass
 
 import numpy as np
-import pandas as pd
 from pydrake.systems.framework import DiagramBuilder
 
 from vbi.config import ScenarioError
@@ -27,7 +26,15 @@ from vbi.contact.radial import IWTCM_C_NS_PER_M, IWTCM_K1_N_PER_M, IWTCM_K2_N_PE
 from vbi.motion import FixedLoadsMotion, LinearVehicleMotion
 from vbi.systems.linear_vehicle import LinearVehicle, LinearVehicleModel
 from vbi.systems.moving_loads import MovingLoads
-from vbi.systems.vehicle_kind import LoggedPort, Reach, VehicleHandles, VehicleKind, VehicleSetup
+from vbi.systems.vehicle_kind import (
+    CONTACT_SUMMARY,
+    LoggedPort,
+    Reach,
+    SummaryQuantity,
+    VehicleHandles,
+    VehicleKind,
+    VehicleSetup,
+)
 from vbi.systems.vertical_vbi import VerticalVbi
 from vbi.systems.wheel_track import WheelTrackContact
 from vbi.track.contact_profile import contact_profile
@@ -213,6 +220,7 @@ def _build_moving_force(builder: DiagramBuilder, setup: VehicleSetup) -> Vehicle
         logged=logged,
         motion=FixedLoadsMotion(),
         model=axles,
+        summary=CONTACT_SUMMARY,
     )
 
 
@@ -308,6 +316,7 @@ def _build_linear(builder: DiagramBuilder, setup: VehicleSetup) -> VehicleHandle
         motion=LinearVehicleMotion(vbi, law, setup.gravity_mps2, r0),
         model=model,
         bridge=vbi,
+        summary=_linear_summary(model),
     )
 
 
@@ -362,6 +371,7 @@ def _build_linear_composed(
         ),
         model=model,
         irregularity_input=contact.irregularity_input_port,
+        summary=_linear_summary(model),
     )
 
 
@@ -418,11 +428,14 @@ def _linear_logged(vehicle, contact, model: LinearVehicleModel, profile) -> dict
     }
 
 
-def _linear_summary(data: pd.DataFrame, model: LinearVehicleModel) -> dict[str, float]:
+def _linear_summary(model: LinearVehicleModel) -> tuple[SummaryQuantity, ...]:
+    """The largest |acceleration| of the first DOF (the car body's bounce; absent when that
+    DOF is a rotation, whose column is in rad/s^2), then the contacts' quantities."""
     col = f"vehicle_{model.dof_names[0]}_acceleration_mps2"
-    if col not in data:
-        return {}
-    return {"vehicle_max_abs_acceleration_mps2": float(data[col].abs().max())}
+    first = SummaryQuantity(
+        "vehicle_max_abs_acceleration_mps2", "m/s^2", "vehicle_acceleration", "max_abs", (col,)
+    )
+    return (first, *CONTACT_SUMMARY)
 
 
 def with_sensors(model: LinearVehicleModel, params) -> LinearVehicleModel:
@@ -453,7 +466,6 @@ def linear_kind(
         ),
         build=_build_linear,
         reach=_linear_reach,
-        summary=_linear_summary,
         scenario_keys=LINEAR_KEYS,
         n_dofs=lambda model: model.n_dofs,
         columns=lambda model, profile: _flat(_linear_columns(model, profile)),

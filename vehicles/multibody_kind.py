@@ -20,7 +20,15 @@ from pydrake.systems.framework import DiagramBuilder
 
 from vbi.motion import MultibodyMotion
 from vbi.sensors_3d import PointAccelerometers
-from vbi.systems.vehicle_kind import LoggedPort, Reach, VehicleHandles, VehicleKind, VehicleSetup
+from vbi.systems.vehicle_kind import (
+    CONTACT_SUMMARY,
+    LoggedPort,
+    Reach,
+    SummaryQuantity,
+    VehicleHandles,
+    VehicleKind,
+    VehicleSetup,
+)
 from vehicles.bogie3d import tyre_model_from_config
 
 #: scenario keys read by every multibody kind
@@ -98,6 +106,68 @@ def _logged(builder: DiagramBuilder, vehicle) -> dict[str, LoggedPort]:
     return logged
 
 
+def _has(name: str, role: str) -> bool:
+    """``role`` is a ``_``-separated part of the tyre or point ``name`` (``drive`` in
+    ``front_drive_left``, ``body_cg`` in ``car1_body_cg``)."""
+    return f"_{role}_" in f"_{name}_"
+
+
+def _summary(tyres: list[str], points: list[str]) -> tuple[SummaryQuantity, ...]:
+    """Seed 003's output quantities of a tyred vehicle (its driving and guide tyres by the
+    names the vehicle gives them; the car-body floor, car-body CoM and bogie accelerometers of
+    its ``sensor_points()``), after the contacts' lift-off fraction."""
+    drive = [n for n in tyres if _has(n, "drive")]
+    guide = [n for n in tyres if _has(n, "guide")]
+
+    def tyre(names: list[str], component: str) -> tuple[str, ...]:
+        return tuple(f"tyre_{n}_{component}" for n in names)
+
+    def point(role: str, direction: str, unit: str) -> tuple[str, ...]:
+        return tuple(
+            f"vehicle_{p}_{direction}_acceleration_{unit}" for p in points if _has(p, role)
+        )
+
+    forces, meters = "tyre_forces", "vehicle_point_acceleration"
+    out = [
+        *CONTACT_SUMMARY,
+        SummaryQuantity("driving_tyre_max_radial_force_N", "N", forces, "max", tyre(drive, "Fz_N")),
+        SummaryQuantity("driving_tyre_min_radial_force_N", "N", forces, "min", tyre(drive, "Fz_N")),
+        SummaryQuantity(
+            "driving_tyre_max_radial_force_amplitude_N", "N", forces, "max_half_range",
+            tyre(drive, "Fz_N"),
+        ),
+        SummaryQuantity("guide_tyre_max_radial_force_N", "N", forces, "max", tyre(guide, "Fz_N")),
+        SummaryQuantity(
+            "driving_tyre_max_abs_side_force_N", "N", forces, "max_abs", tyre(drive, "Fy_N")
+        ),
+        SummaryQuantity(
+            "driving_tyre_max_abs_aligning_torque_Nm", "N m", forces, "max_abs",
+            tyre(drive, "Mz_Nm"),
+        ),
+    ]  # fmt: skip
+    for direction in ("vertical", "lateral"):
+        out.append(
+            SummaryQuantity(
+                f"car_body_floor_max_abs_{direction}_acceleration_mps2", "m/s^2", meters,
+                "max_abs", point("floor", direction, "mps2"),
+            )
+        )  # fmt: skip
+    for direction in ("roll", "pitch"):
+        out.append(
+            SummaryQuantity(
+                f"car_body_max_abs_{direction}_acceleration_radps2", "rad/s^2", meters,
+                "max_abs", point("body_cg", direction, "radps2"),
+            )
+        )  # fmt: skip
+    out.append(
+        SummaryQuantity(
+            "bogie_max_abs_vertical_acceleration_mps2", "m/s^2", meters, "max_abs",
+            point("bogie", "vertical", "mps2"),
+        )
+    )  # fmt: skip
+    return tuple(out)
+
+
 def multibody_kind(
     name: str,
     description: str,
@@ -162,6 +232,8 @@ def multibody_kind(
             **extra,
         )
         c = vehicle.contact
+        logged = _logged(builder, vehicle)
+        points = list(vehicle.sensor_points()) if hasattr(vehicle, "sensor_points") else []
         return VehicleHandles(
             vehicle=vehicle.plant,
             contact=c,
@@ -170,9 +242,10 @@ def multibody_kind(
             deck_forces=c.deck_loads_port,
             deck_kinematics=c.deck_kinematics_port,
             interface="3d",
-            logged=_logged(builder, vehicle),
+            logged=logged,
             motion=MultibodyMotion(vehicle),
             model=vehicle,
+            summary=_summary(list(vehicle.tyre_names), points),
         )
 
     def kind_reach(params) -> Reach:

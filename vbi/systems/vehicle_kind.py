@@ -14,7 +14,10 @@ A vehicle kind (``vehicle.kind`` in a scenario) is one :class:`VehicleKind` regi
   :class:`VehicleHandles`: the ports the bridge is wired to, the logged outputs with their
   column names, and the :class:`~vbi.motion.VehicleMotion` that gives the simulation its
   initial state (static equilibrium, steady motion);
-- ``summary``: the kind's named summary quantities from the logged table;
+- ``summary``: the kind's derived summary quantities from the logged table (a computation
+  over several columns, as the suspended monorail's car-body swing); the quantities that are a
+  statistic of logged columns are declared by ``build`` instead
+  (:attr:`VehicleHandles.summary`, :class:`SummaryQuantity`);
 - ``scenario_keys``: the kind-specific scenario keys it reads (``contact.tyre_model``,
   ``track.segments``...); any other kind-specific key set in a scenario is an error;
 - ``n_dofs`` (optional): its number of degrees of freedom, for the size estimate of the
@@ -51,6 +54,65 @@ class LoggedPort:
     port: OutputPort
     columns: list[str]
     sink: VectorLogSink | None = None
+
+
+#: the statistics a :class:`SummaryQuantity` takes over all samples and all its columns:
+#: ``max``, ``min``, ``max_abs`` (max |x|), ``max_half_range`` (the largest half peak-to-peak
+#: ``(max - min) / 2`` of one column), ``max_abs_lowpass`` (max |x| of the columns low-passed
+#: at ``cutoff_hz``, zero phase: :func:`vbi.signals.lowpass`), ``fraction_zero`` (``1 -`` the
+#: mean of 0/1 flags: the share of samples and columns at 0, as a lifted-off contact)
+STATISTICS = ("max", "min", "max_abs", "max_half_range", "max_abs_lowpass", "fraction_zero")
+
+
+@dataclass(frozen=True)
+class SummaryQuantity:
+    """One named quantity of a run's summary, declared by the part that logs its columns.
+
+    Attributes
+    ----------
+    name : str
+        Its key in the summary (the unit in the name, as ``contact_max_force_N``).
+    unit : str
+        Its unit (``"N"``, ``"m"``, ``"m/s^2"``, ``"-"``...).
+    output : str
+        The logged output it reads (a key of :attr:`VehicleHandles.logged` or of the
+        bridge's outputs, :func:`vbi.diagram.bridge_columns`).
+    statistic : str
+        One of :data:`STATISTICS`.
+    columns : tuple of str or None
+        The output's columns it reads (``None``: all of them); a quantity whose columns the
+        run does not log is left out of the summary.
+    cutoff_hz : float or None
+        Cut-off of ``max_abs_lowpass`` [Hz].
+    """
+
+    name: str
+    unit: str
+    output: str
+    statistic: str
+    columns: tuple[str, ...] | None = None
+    cutoff_hz: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.statistic not in STATISTICS:
+            raise ValueError(
+                f"SummaryQuantity {self.name!r}: statistic = {self.statistic!r} is not one of "
+                f"{', '.join(STATISTICS)}"
+            )
+        if (self.statistic == "max_abs_lowpass") != (self.cutoff_hz is not None):
+            raise ValueError(
+                f"SummaryQuantity {self.name!r}: cutoff_hz is given with (and only with) "
+                "statistic = 'max_abs_lowpass'"
+            )
+
+
+#: the contacts' summary quantities of every kind that logs ``contact_force`` (vertical
+#: contact or deck forces [N]) or ``contact_status`` (1 in contact, 0 lifted off)
+CONTACT_SUMMARY = (
+    SummaryQuantity("contact_max_force_N", "N", "contact_force", "max"),
+    SummaryQuantity("contact_min_force_N", "N", "contact_force", "min"),
+    SummaryQuantity("contact_lift_off_fraction", "-", "contact_status", "fraction_zero"),
+)
 
 
 @dataclass(frozen=True)
@@ -147,6 +209,9 @@ class VehicleHandles:
         With :attr:`VehicleSetup.irregularity_input`: the port taking the irregularity under
         each contact, ``r`` [m] then ``dr/dt`` [m/s] (2 nc, contacts in
         ``contact_names`` order).
+    summary : tuple of SummaryQuantity
+        The vehicle's and its contacts' summary quantities, each a statistic of some of
+        :attr:`logged`'s columns (:func:`vbi.results.summarize` applies them).
     """
 
     vehicle: Any
@@ -161,6 +226,7 @@ class VehicleHandles:
     model: Any = None
     bridge: Any = None
     irregularity_input: InputPort | None = None
+    summary: tuple[SummaryQuantity, ...] = ()
 
 
 def _no_summary(data: pd.DataFrame, prepared: Any) -> dict[str, float]:
@@ -190,7 +256,8 @@ class VehicleKind:
     prepare : callable
         ``prepare(params, vehicle_table) -> prepared`` (default: the parameters).
     summary : callable
-        ``summary(data, prepared) -> dict`` of named quantities with units.
+        ``summary(data, prepared) -> dict`` of derived named quantities with units (the
+        statistics of logged columns are :attr:`VehicleHandles.summary`).
     needs_alignment : bool
         The vehicle runs on a 3D alignment (``[track]`` or a library bridge's line).
     multibody : bool

@@ -170,8 +170,30 @@ def _cmd_keys(args: argparse.Namespace) -> int:
         print(f"[{name}]")
         for key, tp, default, doc in table_doc(cls):
             print(f"  {key:30s} {tp:8s} default {default:14s} {doc}")
+        if name == "simulation":
+            _print_integration_defaults()
         print()
     return 0
+
+
+def _print_integration_defaults() -> None:
+    # lazy: the subcommands import drake and the package on demand (fast --help, psd)
+    """The resolved defaults of simulation.integrator and time_step_s, per vehicle kind, on
+    the default bridge (:func:`vbi.run_plan.default_time_step`)."""
+    from vbi import kinds
+    from vbi.run_plan import analytic_modal, default_time_step
+    from vbi.scenario import Scenario
+
+    base = Scenario()
+    modal = analytic_modal(base, True)
+    print(
+        f"  defaults of integrator and time_step_s by vehicle.kind, on the default bridge "
+        f"({base.bridge.n_modes} modes of a {base.bridge.spans_m[0]:g} m span):"
+    )
+    for name in kinds.kind_names():
+        integrator = kinds.get_kind(name).default_integrator
+        step = default_time_step(integrator, base.simulation.fixed_step, modal)
+        print(f"    {name:28s} {integrator!r} at {step:g} s")
 
 
 def _cmd_psd(args: argparse.Namespace) -> int:

@@ -6,7 +6,9 @@ and the simulation (:func:`vbi.simulate.simulate`) all need: the vehicle kind an
 description (``kind.prepare``, once per ``[vehicle]`` table: :func:`vbi.scenario.prepare_vehicle`),
 its reach, the bridge's extent (read from its table, no modal model built), the duration (the
 default: until the last contact leaves the bridge) and the extent of the track irregularity the
-run covers. Nothing here builds a Drake system.
+run covers, and the ``[simulation]`` defaults that depend on the vehicle and the bridge (the
+kind's integrator, a step stable for the bridge's modes: :func:`default_time_step`). Nothing here
+builds a Drake system.
 """
 
 from __future__ import annotations
@@ -14,12 +16,23 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from bridges.library import get_bridge
+from bridges.modal_model import ModalModel
 from vbi import kinds
 from vbi.config import ScenarioError
 from vbi.file_checks import check_modal_table
-from vbi.scenario import Scenario, prepare_vehicle
+from vbi.integrators import ERROR_CONTROLLED, step_amplification
+from vbi.scenario import Scenario, prepare_vehicle, with_simulation
+from vbi.scenario_parts import build_modal_model
 from vbi.systems.vehicle_kind import Reach, VehicleKind
+
+#: the default ``simulation.time_step_s`` [s]
+DEFAULT_TIME_STEP_S = 1e-3
+#: the steps a default explicit fixed step is taken from, longest first: 1, 0.5, 0.2, 0.1 ms...
+#: down to 1 us
+STEP_SERIES_S = tuple(m * 10.0**-e for e in range(3, 7) for m in (1.0, 0.5, 0.2)) + (1e-6,)
 
 
 @dataclass(frozen=True)
@@ -57,6 +70,7 @@ class ResolvedRun:
     Attributes
     ----------
     scenario : Scenario
+        The scenario with its default integrator and step resolved.
     kind : VehicleKind
         The scenario's vehicle kind.
     prepared : object
@@ -73,6 +87,8 @@ class ResolvedRun:
         ``(start, end)`` [m] of the track irregularity the run covers, from the last contact
         at ``t = 0`` to the leading one at the end, with the vehicle's margins; ``None`` for
         a kind that reads no irregularity.
+    modal : ModalModel or None
+        The bridge's modal model where the default step needed it (:func:`default_time_step`).
     """
 
     scenario: Scenario
@@ -83,6 +99,7 @@ class ResolvedRun:
     duration_s: float
     default_duration: bool
     profile_extent_m: tuple[float, float] | None
+    modal: ModalModel | None = None
 
 
 def bridge_extent(scenario: Scenario) -> BridgeExtent:
@@ -129,6 +146,53 @@ def run_duration(scenario: Scenario, reach: Reach, length_m: float) -> tuple[flo
     return duration, True
 
 
+def analytic_modal(scenario: Scenario, needed: bool) -> ModalModel | None:
+    """The bridge's modal model where it is known without a build or a reduction: simply
+    supported spans and a modal table always, a span line (an eigen-solution, cached on disk)
+    when ``needed``; ``None`` otherwise and for a library line."""
+    kind = scenario.bridge.kind
+    if kind in ("simply_supported", "modal_table") or (kind == "span_line" and needed):
+        return build_modal_model(scenario.bridge, scenario.base_dir)
+    return None
+
+
+def default_time_step(integrator: str, fixed: bool, modal: ModalModel | None) -> float:
+    """The default ``simulation.time_step_s`` [s] of ``integrator``.
+
+    :data:`DEFAULT_TIME_STEP_S`; for an explicit integrator at a fixed step (one with a
+    stability limit, :func:`vbi.integrators.step_amplification`) on a bridge whose modes
+    ``modal`` are known before the build, the longest step of :data:`STEP_SERIES_S` at which
+    no mode grows (growth factor per step at most 1): for ``runge_kutta3`` ``2 pi f_max h <=
+    sqrt(3)`` undamped. A library line (``modal`` ``None``), or modes no step of the series
+    carries, keep 1 ms (the validation pass names the mode and the stable step).
+    """
+    if modal is None or not fixed:
+        return DEFAULT_TIME_STEP_S
+    omega, zeta = modal.omegas, modal.damping_ratios
+    for h in STEP_SERIES_S:
+        growth = step_amplification(integrator, omega, zeta, h)
+        if growth is None:
+            return DEFAULT_TIME_STEP_S
+        if np.all(growth <= 1.0 + 1e-12):
+            return h
+    return DEFAULT_TIME_STEP_S
+
+
+def _resolve_simulation(scenario: Scenario, kind: VehicleKind) -> tuple[Scenario, Any]:
+    """``scenario`` with its default integrator (the kind's) and step resolved, and the modal
+    model the default step needed (or ``None``)."""
+    sim = scenario.simulation
+    if sim.integrator is not None and sim.time_step_s is not None:
+        return scenario, None
+    integrator = sim.integrator or kind.default_integrator
+    modal, step = None, sim.time_step_s
+    if step is None:
+        fixed = sim.fixed_step or integrator not in ERROR_CONTROLLED
+        modal = analytic_modal(scenario, True) if fixed else None
+        step = default_time_step(integrator, fixed, modal)
+    return with_simulation(scenario, integrator=integrator, time_step_s=step), modal
+
+
 def resolve_run(scenario: Scenario) -> ResolvedRun:
     """Derive the facts of ``scenario``'s run (see the module docstring); no checks but those
     the derivation needs (the kind's parameters, a vehicle that meets the bridge).
@@ -142,6 +206,7 @@ def resolve_run(scenario: Scenario) -> ResolvedRun:
     v = scenario.vehicle
     kind = kinds.get_kind(v.kind)
     prepared = prepare_vehicle(scenario)
+    scenario, modal = _resolve_simulation(scenario, kind)
     reach = kind.reach(prepared)
     bridge = bridge_extent(scenario)
     duration, default = run_duration(scenario, reach, bridge.length_m)
@@ -157,4 +222,5 @@ def resolve_run(scenario: Scenario) -> ResolvedRun:
         duration_s=float(duration),
         default_duration=default,
         profile_extent_m=extent,
+        modal=modal,
     )

@@ -35,8 +35,19 @@ CONTACT_LAWS = ("linear", "polynomial", "iwtcm", "hertz")
 class SimulationConfig:
     """How to integrate and log."""
 
-    integrator: str = choice("Drake integration scheme", INTEGRATORS, "runge_kutta3")
-    time_step_s: float = positive("fixed step, or maximum step when error-controlled [s]", 1e-3)
+    integrator: str | None = choice(
+        "integration scheme; default: the vehicle kind's (exponential_rk4 for the linear "
+        "kinds, radau3 for a moving force, runge_kutta3 for the multibody kinds: listed below)",
+        INTEGRATORS,
+        None,
+    )
+    time_step_s: float | None = value(
+        "fixed step, or maximum step when error-controlled [s]; default: 1 ms, or for an "
+        "explicit integrator at a fixed step the longest of 1, 0.5, 0.2, 0.1 ms... stable for "
+        "every mode of simply supported spans or a modal table (listed below)",
+        None,
+        gt=0.0,
+    )
     fixed_step: bool = value("fixed step (true) or error-controlled (false)", True)
     accuracy: float = positive("target accuracy of error-controlled integration", 1e-6, lt=1.0)
     output_rate_hz: float = positive("logging rate [Hz]", 1000.0)
@@ -576,17 +587,35 @@ def validate(scenario: Scenario) -> None:
             f"simulation.steady_start = true needs a multibody vehicle (vehicle.kind in "
             f"{sorted(kinds.multibody_kinds())}); got vehicle.kind = {v.kind!r}"
         )
+    if sim.time_step_s is not None:  # a default step: checked once resolved (vbi.run_plan)
+        check_output_rate(sim)
+    _check_kind_keys(scenario, kind)
+    if c.wheel_out_of_round or c.wheel_flats:  # a kind that reads them (linear, tyred 3D)
+        parse_wheel_defects(
+            c.wheel_out_of_round, c.wheel_flats, prepared.contact_names, prepared.wheel_radius_m
+        )
+
+
+def check_output_rate(sim: SimulationConfig) -> None:
+    """A fixed step logs at most one sample per step: ``output_rate_hz * time_step_s <= 1``."""
     if sim.output_rate_hz * sim.time_step_s > 1.0 + 1e-9 and sim.fixed_step:
         raise ScenarioError(
             f"simulation.output_rate_hz = {sim.output_rate_hz:g} is faster than the fixed step "
             f"simulation.time_step_s = {sim.time_step_s:g} allows "
             f"(at most {1 / sim.time_step_s:g} Hz)"
         )
-    _check_kind_keys(scenario, kind)
-    if c.wheel_out_of_round or c.wheel_flats:  # a kind that reads them (linear, tyred 3D)
-        parse_wheel_defects(
-            c.wheel_out_of_round, c.wheel_flats, prepared.contact_names, prepared.wheel_radius_m
-        )
+
+
+def with_simulation(scenario: Scenario, **values: Any) -> Scenario:
+    """``scenario`` with the ``[simulation]`` ``values`` a run resolved (the defaults of
+    ``integrator`` and ``time_step_s``: :func:`vbi.run_plan.resolve_run`), not validated again;
+    the prepared vehicle (:func:`prepare_vehicle`) is kept."""
+    out = dataclasses.replace(
+        scenario, simulation=dataclasses.replace(scenario.simulation, **values)
+    )
+    if _PREPARED in scenario.__dict__:
+        object.__setattr__(out, _PREPARED, scenario.__dict__[_PREPARED])
+    return out
 
 
 #: the span_line keys (bridges.span_line), each a list over supports or interior supports

@@ -67,9 +67,8 @@ from vbi.diagram import bridge_columns
 from vbi.exponential import EXPONENTIAL_INTEGRATORS
 from vbi.file_checks import check_profile_csv
 from vbi.integrators import ERROR_CONTROLLED, INTEGRATOR_ORDER, step_amplification
-from vbi.run_plan import BridgeExtent, ResolvedRun, resolve_run
-from vbi.scenario import Scenario
-from vbi.scenario_parts import build_modal_model
+from vbi.run_plan import BridgeExtent, ResolvedRun, analytic_modal, resolve_run
+from vbi.scenario import Scenario, check_output_rate
 from vbi.sensor_effects import check_columns
 from vbi.systems.linear_vehicle import LinearVehicleModel
 from vbi.systems.vehicle_kind import Reach, VehicleKind
@@ -495,16 +494,6 @@ def _check_accuracy(scenario: Scenario, notes: list[str]) -> bool:
     return False
 
 
-def _analytic_modal(scenario: Scenario, needed: bool) -> ModalModel | None:
-    """The bridge's modal model where it is known without a build or a reduction: simply
-    supported spans and a modal table always, a span line (an eigen-solution, cached on disk)
-    when ``needed``; ``None`` otherwise and for a library line."""
-    kind = scenario.bridge.kind
-    if kind in ("simply_supported", "modal_table") or (kind == "span_line" and needed):
-        return build_modal_model(scenario.bridge, scenario.base_dir)
-    return None
-
-
 def _check_integrator(scenario: Scenario, prepared: Any) -> None:
     """The exponential integrator needs a linear vehicle (the fused vertical system)."""
     sim = scenario.simulation
@@ -615,16 +604,20 @@ def check_runnable(scenario: Scenario) -> RunPlan:
     Returns
     -------
     RunPlan
-        Duration, steps, samples, states and sizes of the run, the files checked and notes.
+        Duration, steps, samples, states and sizes of the run, the files checked and notes,
+        and the resolved run (:attr:`RunPlan.resolved`: its scenario has the default
+        integrator and step resolved, :func:`vbi.run_plan.resolve_run`).
 
     Raises
     ------
     ScenarioError
         The first check that fails, naming the key, its value and what is allowed.
     """
-    sim, v = scenario.simulation, scenario.vehicle
     _check_modes(scenario)
     resolved = resolve_run(scenario)
+    scenario = resolved.scenario  # with the integrator and step resolved
+    sim, v = scenario.simulation, scenario.vehicle
+    check_output_rate(sim)
     kind, prepared, reach = resolved.kind, resolved.prepared, resolved.reach
     bridge = resolved.bridge
     _check_sensors(scenario, bridge)
@@ -644,9 +637,10 @@ def check_runnable(scenario: Scenario) -> RunPlan:
     _check_vehicle_model(scenario, prepared)
     fixed = _check_accuracy(scenario, notes)
     _check_integrator(scenario, prepared)
-    modal = _analytic_modal(
-        scenario, fixed or bool(scenario.sensors.gain or scenario.sensors.delay_s)
-    )
+    modal = resolved.modal  # the analytic modes, where the default step needed them
+    if modal is None:
+        needed = fixed or bool(scenario.sensors.gain or scenario.sensors.delay_s)
+        modal = analytic_modal(scenario, needed)
     if fixed:
         _check_stability(scenario, steps, modal)
     files = list(bridge.files)

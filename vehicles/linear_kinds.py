@@ -469,6 +469,8 @@ def linear_kind(
         scenario_keys=LINEAR_KEYS,
         n_dofs=lambda model: model.n_dofs,
         columns=lambda model, profile: _flat(_linear_columns(model, profile)),
+        # the bridge modes exact, the vehicle and its contacts explicit (vbi.exponential)
+        default_integrator="exponential_rk4",
     )
 
 

@@ -145,26 +145,19 @@ def _summary(tyres: list[str], points: list[str]) -> tuple[SummaryQuantity, ...]
             tyre(drive, "Mz_Nm"),
         ),
     ]  # fmt: skip
-    for direction in ("vertical", "lateral"):
+    for name, role, direction, unit, units in (
+        ("car_body_floor", "floor", "vertical", "mps2", "m/s^2"),
+        ("car_body_floor", "floor", "lateral", "mps2", "m/s^2"),
+        ("car_body", "body_cg", "roll", "radps2", "rad/s^2"),
+        ("car_body", "body_cg", "pitch", "radps2", "rad/s^2"),
+        ("bogie", "bogie", "vertical", "mps2", "m/s^2"),
+    ):
         out.append(
             SummaryQuantity(
-                f"car_body_floor_max_abs_{direction}_acceleration_mps2", "m/s^2", meters,
-                "max_abs", point("floor", direction, "mps2"),
+                f"{name}_max_abs_{direction}_acceleration_{unit}", units, meters, "max_abs",
+                point(role, direction, unit),
             )
         )  # fmt: skip
-    for direction in ("roll", "pitch"):
-        out.append(
-            SummaryQuantity(
-                f"car_body_max_abs_{direction}_acceleration_radps2", "rad/s^2", meters,
-                "max_abs", point("body_cg", direction, "radps2"),
-            )
-        )  # fmt: skip
-    out.append(
-        SummaryQuantity(
-            "bogie_max_abs_vertical_acceleration_mps2", "m/s^2", meters, "max_abs",
-            point("bogie", "vertical", "mps2"),
-        )
-    )  # fmt: skip
     return tuple(out)
 
 
@@ -263,4 +256,6 @@ def multibody_kind(
         scenario_keys=MULTIBODY_KEYS | TYRE_EFFECT_KEYS if tyre_effects else MULTIBODY_KEYS,
         n_dofs=n_dofs,
         **({"summary": summary} if summary is not None else {}),
+        # what the 3D examples run (a stable step for the bridge: vbi.run_plan)
+        default_integrator="runge_kutta3",
     )

@@ -23,7 +23,8 @@ A vehicle kind (``vehicle.kind`` in a scenario) is one :class:`VehicleKind` regi
 - ``n_dofs`` (optional): its number of degrees of freedom, for the size estimate of the
   validation pass (:mod:`vbi.validation`) before anything is built;
 - ``columns`` (optional): the names of the columns it logs, for the validation pass's check
-  of the ``[sensors]`` keys before anything is built.
+  of the ``[sensors]`` keys before anything is built;
+- ``default_integrator``: ``simulation.integrator`` for a scenario that gives none.
 
 The assembly (:func:`vbi.diagram.build_coupled_model`) creates the modal bridge and joins it
 to the vehicle through one of two interfaces: ``"vertical"`` (one vertical force and vertical
@@ -273,6 +274,10 @@ class VehicleKind:
         contacts log (``profile``: the contacts see a track irregularity or wheel defects),
         the names its ``build`` gives; for the ``[sensors]`` check of
         :func:`vbi.validation.check_runnable` (``None``: known only from the built plant).
+    default_integrator : str
+        ``simulation.integrator`` when a scenario gives none (default ``radau3``, L-stable for
+        any bridge; the linear kinds ``exponential_rk4``, the multibody kinds
+        ``runge_kutta3``); its default step: :func:`vbi.run_plan.default_time_step`.
     """
 
     name: str
@@ -287,3 +292,4 @@ class VehicleKind:
     scenario_keys: frozenset[str] = field(default_factory=frozenset)
     n_dofs: Callable[[Any], int] | None = None
     columns: Callable[[Any, bool], list[str]] | None = None
+    default_integrator: str = "radau3"

@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from vbi import kinds
-from vbi.config import ScenarioError, from_table
-from vbi.scenario import Scenario
+from vbi.config import ScenarioError
+from vbi.scenario import Scenario, prepare_vehicle
 from vbi.systems.linear_vehicle import LinearVehicleModel
 from vbi.track.backcalc import BAND_HZ, BackcalcResult, BogieBounce, back_calculate, min_duration_s
 from vbi.track.backcalc_record import read_record
@@ -55,8 +55,7 @@ def bogie_from_scenario(scenario: Scenario, bogie: int = 1) -> tuple[BogieBounce
         on two linear contacts.
     """
     v = scenario.vehicle
-    kind = kinds.get_kind(v.kind)
-    model = kind.prepare(from_table(kind.parameters, v.parameters, "vehicle.parameters"), v)
+    model = prepare_vehicle(scenario)
     if hasattr(model, "bogie_bounce"):  # a 3D car stating its eq 28 bogie (straddle_seed000)
         if scenario.contact.tyre_model == "iwtcm":
             raise ScenarioError(

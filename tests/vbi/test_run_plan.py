@@ -25,7 +25,7 @@ _RADAU = '[simulation]\nintegrator = "radau3"\n'
 
 #: scenarios every check of the plan refuses, with a part of the message: each key the checks
 #: of vbi.validation name (integrator, sensors, stability, steps, vehicle start, bridge sensors,
-#: profile extent, accuracy)
+#: profile extent, a 3D vehicle's alignment, accuracy)
 BAD = {
     "exponential_on_moving_force": (
         '[simulation]\nintegrator = "exponential_rk4"\n'
@@ -59,6 +59,10 @@ BAD = {
     "short_measured_profile": (
         _RADAU + _BRIDGE + _SPRUNG + '[irregularity]\nkind = "measured"\nfile = "p.csv"\n',
         "covers 0 to 10 m, but the run needs -1 to 26 m",
+    ),
+    "alignment_shorter_than_the_run": (  # a 3D vehicle: runge_kutta3 at its default step
+        '[vehicle]\nkind = "bogie_3d"\n[[track.segments]]\ntype = "straight"\nlength_m = 1.0\n',
+        "track.segments: the alignment is 1 m long",
     ),
     "loose_accuracy": (
         '[simulation]\nintegrator = "radau3"\nfixed_step = false\naccuracy = 0.5\n'

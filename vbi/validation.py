@@ -216,7 +216,8 @@ class RunPlan:
             f"bridge: {self.bridge_length_m:g} m, spans {', '.join(f'{s:g}' for s in self.spans_m)}"
             f" m, {self.n_modes} modes x {self.directions} direction(s)",
             f"duration: {self.duration_s:.6g} s" + (f" ({how})" if how else ""),
-            f"steps: {steps}; samples: {self.samples}",
+            f"steps: {steps}; samples: {self.samples}"
+            + (f"; integrator: {self.integrator}" if self.resolved is not None else ""),
             f"states: {self.n_states} (2 x {dofs} vehicle DOFs + 2 x {self.n_modes} modes)",
             f"log: {self.samples} x about {self.log_columns} columns = {_size(self.log_bytes)}; "
             f"model: "

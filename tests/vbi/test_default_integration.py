@@ -69,7 +69,7 @@ def test_validate_runs_a_bare_scenario_and_keys_shows_the_defaults(tmp_path, cap
     path.write_text('[vehicle]\nkind = "bogie_3d"\n')
     assert main(["validate", str(path)]) == 0
     out = capsys.readouterr().out
-    assert "steps of 0.0001 s" in out
+    assert re.search(r"steps of 0\.0001 s; samples: \d+; integrator: runge_kutta3", out), out
     assert main(["keys"]) == 0
     out = capsys.readouterr().out
     assert "defaults of integrator and time_step_s by vehicle.kind" in out

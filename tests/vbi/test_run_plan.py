@@ -4,6 +4,7 @@ runs once, every check runs before any Drake system is built, and ``vbi validate
 
 import dataclasses
 import math
+import pickle
 
 import numpy as np
 import pytest
@@ -138,6 +139,9 @@ def test_one_vbi_run_prepares_the_vehicle_once_and_checks_once(tmp_path, monkeyp
     plan = check(faster)
     build_coupled_model(plan)
     assert len(prepared) == 3 and plan.prepared is resolve_run(faster).prepared
+    # the prepared vehicle is no part of the scenario's value: not pickled, not compared
+    copy = pickle.loads(pickle.dumps(faster))
+    assert copy == faster and "_prepared_vehicle" not in vars(copy)
 
 
 def test_a_model_from_its_plan_is_the_model_from_its_scenario():

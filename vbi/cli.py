@@ -71,7 +71,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     folder = RunFolder(out, overwrite=args.overwrite)
     folder.open()  # writable and not in the way: checked before any computation
     try:
-        files, result = _run_into(folder.path, scenario, overrides, args, path)
+        files, result = _run_into(folder.path, plan, overrides, args, path)
         names = {k: Path(p).relative_to(folder.path) for k, p in files.items()}
         final = folder.commit()
     except BaseException:
@@ -95,17 +95,19 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _run_into(tmp: Path, scenario, overrides: dict, args: argparse.Namespace, path: Path):
+def _run_into(tmp: Path, plan, overrides: dict, args: argparse.Namespace, path: Path):
     # lazy: the subcommands import drake and the package on demand (fast --help, psd)
-    """Simulate and write every file of the run into ``tmp``; (files, result)."""
+    """Simulate the checked ``plan`` (:func:`vbi.validation.check_runnable`) and write every
+    file of the run into ``tmp``; (files, result)."""
     from vbi.diagram import build_coupled_model
     from vbi.plots import plot_acceleration_psd, plot_paper_panels, plot_time_histories
     from vbi.progress import ProgressReporter
     from vbi.simulate import run
 
+    scenario = plan.scenario
     if not args.quiet:
         print(f"vbi: running {scenario.name} ({path})")
-    model = build_coupled_model(scenario)
+    model = build_coupled_model(plan)  # from the plan: nothing derived or checked again
     reporter = (
         None if args.quiet else ProgressReporter(model.duration_s, interval_s=args.progress_every)
     )
@@ -168,8 +170,30 @@ def _cmd_keys(args: argparse.Namespace) -> int:
         print(f"[{name}]")
         for key, tp, default, doc in table_doc(cls):
             print(f"  {key:30s} {tp:8s} default {default:14s} {doc}")
+        if name == "simulation":
+            _print_integration_defaults()
         print()
     return 0
+
+
+def _print_integration_defaults() -> None:
+    # lazy: the subcommands import drake and the package on demand (fast --help, psd)
+    """The resolved defaults of simulation.integrator and time_step_s, per vehicle kind, on
+    the default bridge (:func:`vbi.run_plan.default_time_step`)."""
+    from vbi import kinds
+    from vbi.run_plan import analytic_modal, default_time_step
+    from vbi.scenario import Scenario
+
+    base = Scenario()
+    modal = analytic_modal(base, True)
+    print(
+        f"  defaults of integrator and time_step_s by vehicle.kind, on the default bridge "
+        f"({base.bridge.n_modes} modes of a {base.bridge.spans_m[0]:g} m span):"
+    )
+    for name in kinds.kind_names():
+        integrator = kinds.get_kind(name).default_integrator
+        step = default_time_step(integrator, base.simulation.fixed_step, modal)
+        print(f"    {name:28s} {integrator!r} at {step:g} s")
 
 
 def _cmd_psd(args: argparse.Namespace) -> int:

@@ -21,11 +21,16 @@ import numpy as np
 import pytest
 from scipy.signal import find_peaks
 
-from vbi.frequency.linear_system import frequency_response
+from vbi.frequency.linear_system import frequency_response, rigid_track_model
 from vbi.frequency.spectra import temporal_psd, wheel_response_psd
 from vbi.linearize import linearize_scenario, response_spectrum
 from vbi.scenario import load_scenario
-from vehicles.coach_seed002 import SPEED_MPS, CoachParameters, coach_lateral
+from vehicles.coach_seed002 import (
+    SPEED_MPS,
+    CoachParameters,
+    coach_lateral,
+    coach_seed002_vertical,
+)
 
 EXAMPLES = Path(__file__).resolve().parents[3] / "vbi" / "examples"
 G = 9.81
@@ -136,15 +141,58 @@ def test_low_lateral_peaks_at_table3(lateral):
         assert _nearest(peaks, f) == pytest.approx(f, rel=0.05)
 
 
-def test_rigid_model_response_is_below_the_measurement(vertical, lateral):
-    # Seed 002 sec. 7-8: the rigid-body model underestimates the measured response. Ours at
-    # the measured peaks of Tables 2-3 (g^2/Hz x 1e-4): vertical 0.116 / 4.463 (1.831 Hz),
-    # 0.0142 / 1.839, 0.146 / 3.345, 0.00144 / 3.418, 0.00614 / 0.681; lateral 0.408 / 60,
-    # 0.00143 / 40, 0.00357 / 4.314, 0.0753 / 9.874, 0.00033 / 4.261: 0.0004 to 0.044 of the
-    # measurement. The first vertical peak is the exception (test below).
-    for (psd, _), table in ((vertical, TABLE2_MEASURED[1:]), (lateral, TABLE3_MEASURED)):
-        for f, measured in table:
-            assert np.interp(f, F_HZ, psd) < measured
+def _lagged_psd(model, f_hz, s_r, output, sides, coherence):
+    """Acceleration PSD of ``output`` written out from the matrices (seed 002 eqs 5-9),
+    independently of :func:`frequency_response` and :func:`wheel_response_psd`: for each
+    frequency ``Z = K + T^T k_c T + i w (C + T^T c_c T) - w^2 M``, ``x_j = Z^-1 T_j k_c,j``
+    per contact ``j``, ``H_j = -w^2 x_j[output]``, ``G_s = sum_{j on rail s} H_j
+    exp(-i w d_j / V)``, ``S = S_r (|G_0|^2 + |G_1|^2 + 2 gamma Re(G_0^* G_1))``."""
+    i = model.dof_names.index(output)
+    t, kc, cc = model.input_map, model.contact_stiffness, model.contact_damping
+    out = np.empty(len(f_hz))
+    for n, (f, s) in enumerate(zip(f_hz, s_r, strict=True)):
+        w = 2.0 * np.pi * f
+        z = (model.stiffness + t.T @ np.diag(kc) @ t - w * w * model.mass
+             + 1j * w * (model.damping + t.T @ np.diag(cc) @ t))  # fmt: skip
+        h = -w * w * np.linalg.solve(z, t.T * (kc + 1j * w * cc))[i]
+        g = [np.sum((h * np.exp(-1j * w * model.input_offsets_m / SPEED_MPS))[sides == r])
+             for r in (0, 1)]  # fmt: skip
+        out[n] = s * (abs(g[0]) ** 2 + abs(g[1]) ** 2 + 2 * coherence * (g[0].conj() * g[1]).real)
+    return out
+
+
+def test_rigid_model_response_at_the_measured_peaks(vertical, lateral):
+    # The response at the measured peaks of Tables 2-3 from physics: the 17-DOF matrices
+    # (vertical: the Hertz contacts linearized at the static load, independent rails, gamma =
+    # 0) and the 9-DOF lateral matrices (one alignment under all wheelsets) through the lagged
+    # wheel inputs written out in _lagged_psd. The vertical PSD comes from the linearized
+    # Diagram (another route: vbi.linearize), the lateral one from frequency_response and
+    # wheel_response_psd. Measured agreement (largest over the peaks, Haswell and Prescott
+    # kernels; Prescott 4.9e-9, 1.8e-14): vertical 7.8e-9 relative (the Diagram's central-difference linearization),
+    # lateral 1.8e-14 (round-off); tolerances 3e-8 and 1e-13. A zero response fails.
+    s_v = temporal_psd("fra_class_4", F_HZ, SPEED_MPS, wavelength_min_m=BAND_M[0],
+                       wavelength_max_m=BAND_M[1]) / G**2 * 1e4  # fmt: skip
+    s_l = temporal_psd("fra_class_4_alignment", F_HZ, SPEED_MPS, wavelength_min_m=BAND_M[0],
+                       wavelength_max_m=BAND_M[1]) / G**2 * 1e4  # fmt: skip
+    vert = rigid_track_model(coach_seed002_vertical(CoachParameters()))
+    lat = coach_lateral(CoachParameters())
+    cases = (
+        (vertical, TABLE2_MEASURED[1:], vert, s_v, "body_z", vert.input_sides, 0.0, 3e-8),
+        (lateral, TABLE3_MEASURED, lat, s_l, "body_y", lat.input_sides, 1.0, 1e-13),
+    )
+    for (psd, _), table, model, s_r, output, sides, gamma, rtol in cases:
+        f = np.array([row[0] for row in table])
+        k = np.searchsorted(F_HZ, f)  # the grid points at or just above the measured peaks
+        expected = _lagged_psd(model, F_HZ[k], s_r[k], output, sides, gamma)
+        assert np.all(expected > 0.0)
+        assert psd[k] == pytest.approx(expected, rel=rtol)
+        # Seed 002 sec. 7-8: the rigid-body model underestimates the measured response. Ours
+        # (g^2/Hz x 1e-4): vertical 0.116 / 4.463 (1.831 Hz), 0.0142 / 1.839, 0.146 / 3.345,
+        # 0.00144 / 3.418, 0.00614 / 0.681; lateral 0.408 / 60, 0.00143 / 40, 0.00357 /
+        # 4.314, 0.0753 / 9.874, 0.00033 / 4.261: 0.0004 to 0.044 of the measurement. The
+        # first vertical peak is the exception (test below).
+        ours = np.interp(f, F_HZ, psd)
+        assert np.all(ours < np.array([row[1] for row in table]))
 
 
 @pytest.mark.xfail(

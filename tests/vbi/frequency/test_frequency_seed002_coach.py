@@ -167,9 +167,10 @@ def test_rigid_model_response_at_the_measured_peaks(vertical, lateral):
     # 0) and the 9-DOF lateral matrices (one alignment under all wheelsets) through the lagged
     # wheel inputs written out in _lagged_psd. The vertical PSD comes from the linearized
     # Diagram (another route: vbi.linearize), the lateral one from frequency_response and
-    # wheel_response_psd. Measured agreement (largest over the peaks, Haswell and Prescott
-    # kernels; Prescott 4.9e-9, 1.8e-14): vertical 7.8e-9 relative (the Diagram's central-difference linearization),
-    # lateral 1.8e-14 (round-off); tolerances 3e-8 and 1e-13. A zero response fails.
+    # wheel_response_psd. Measured agreement (largest over the peaks; Haswell and Zen,
+    # Prescott 4.9e-9 and 1.8e-14): vertical 7.8e-9 relative (the Diagram's central-difference
+    # linearization), lateral 1.8e-14 (round-off); tolerances 3e-8 and 1e-13. A zero
+    # response fails.
     s_v = temporal_psd("fra_class_4", F_HZ, SPEED_MPS, wavelength_min_m=BAND_M[0],
                        wavelength_max_m=BAND_M[1]) / G**2 * 1e4  # fmt: skip
     s_l = temporal_psd("fra_class_4_alignment", F_HZ, SPEED_MPS, wavelength_min_m=BAND_M[0],

@@ -80,6 +80,8 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
             "vbi.integrators",
             # checked reading of the scenario's files (profiles, modal tables)
             "vbi.file_checks",
+            # the one checked CSV reader of measured files, "did you mean", UTF-8 locator
+            "vbi.checked_csv",
             # the [sensors] gain and delay on a result table (pandas)
             "vbi.sensor_effects",
             # one BLAS thread in each worker of the loop's and the sweep's process pools

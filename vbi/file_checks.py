@@ -11,16 +11,15 @@ the table's length and size).
 
 from __future__ import annotations
 
-import io
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
+from vbi.checked_csv import check_file
 from vbi.config import ScenarioError
-from vbi.track.profile import Profile
+from vbi.track.profile import Profile, read_profile_samples
 
 #: the columns of a measured profile CSV (:func:`vbi.track.profile.load_profile_csv`)
 PROFILE_COLUMNS = ("distance_m", "elevation_m")
@@ -31,37 +30,7 @@ TABLE_ARRAYS = ("frequencies_hz", "modal_masses_kg", "s_m", "vertical")
 def check_path(key: str, name: str, path: Path, what: str) -> None:
     """A :class:`ScenarioError` unless the file ``key = name`` (at ``path``) exists and is not
     a folder (``what`` it should be, for the message)."""
-    where = f"{key} = {name!r}"
-    if path.is_dir():
-        raise ScenarioError(f"{where}: {path} is a folder, not {what}")
-    if not path.exists():
-        raise ScenarioError(f"{where}: file {path} does not exist")
-
-
-def read_bytes(key: str, name: str, path: Path, what: str) -> bytes:
-    """The bytes of the file ``key = name`` (at ``path``), or a :class:`ScenarioError` saying
-    why it cannot be read (missing, a folder, no permission)."""
-    check_path(key, name, path, what)
-    try:
-        return path.read_bytes()
-    except OSError as exc:
-        raise ScenarioError(
-            f"{key} = {name!r}: file {path} cannot be read: {exc.strerror}"
-        ) from None
-
-
-def decode_utf8(raw: bytes, where: str) -> str:
-    """``raw`` as UTF-8 text (a leading byte-order mark dropped); a byte that is not UTF-8 is a
-    :class:`ScenarioError` giving ``where:line:column``."""
-    try:
-        return raw.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        line = raw.count(b"\n", 0, exc.start) + 1
-        column = exc.start - (raw.rfind(b"\n", 0, exc.start) + 1) + 1
-        raise ScenarioError(
-            f"{where}:{line}:{column}: byte 0x{raw[exc.start]:02x} is not UTF-8 text (save the "
-            "file as UTF-8)"
-        ) from None
+    check_file(path, what, ScenarioError, f"{key} = {name!r}: ")
 
 
 @dataclass(frozen=True)
@@ -80,7 +49,8 @@ def check_profile_csv(key: str, name: str, base_dir: Path) -> ProfileFile:
 
     The file must be UTF-8 CSV text with a header row holding the columns ``distance_m`` and
     ``elevation_m``, at least two data rows of finite numbers and a strictly increasing
-    distance (so a sample spacing > 0).
+    distance (so a sample spacing > 0): :func:`vbi.track.profile.read_profile_samples`, the
+    reader the run uses.
 
     Returns
     -------
@@ -91,55 +61,15 @@ def check_profile_csv(key: str, name: str, base_dir: Path) -> ProfileFile:
     Raises
     ------
     ScenarioError
-        Naming ``key``, the file and, where there is one, the line.
+        Naming ``key``, the file and, where there is one, ``file:line:column``.
     """
     path = base_dir / name
-    where = f"{key} = {name!r}"
-    raw = read_bytes(key, name, path, "a profile CSV file")
-    text = decode_utf8(raw, f"{where}: {path}")
-    try:
-        frame = pd.read_csv(io.StringIO(text), dtype=str, keep_default_na=False)
-    except pd.errors.EmptyDataError:
-        raise ScenarioError(
-            f"{where}: {path} is empty; expected a CSV with the columns "
-            f"{', '.join(PROFILE_COLUMNS)}"
-        ) from None
-    except pd.errors.ParserError as exc:
-        detail = str(exc).strip().splitlines()[-1]
-        raise ScenarioError(f"{where}: {path} is not a readable CSV ({detail})") from None
-    columns = [str(c).strip() for c in frame.columns]
-    for col in PROFILE_COLUMNS:
-        if col not in columns:
-            raise ScenarioError(
-                f"{where}: {path} has no column {col!r} (its header: {', '.join(columns)}); "
-                f"a profile CSV has the columns {', '.join(PROFILE_COLUMNS)}"
-            )
-    frame.columns = columns
-    values = {}
-    for col in PROFILE_COLUMNS:
-        cells = frame[col].str.strip()
-        numbers = pd.to_numeric(cells, errors="coerce").to_numpy(dtype=float)
-        bad = np.flatnonzero(~np.isfinite(numbers))
-        if bad.size:
-            i = int(bad[0])
-            raise ScenarioError(
-                f"{where}: {path}:{i + 2}: {col} = {cells.iloc[i]!r} is not a finite number"
-            )
-        values[col] = numbers
-    d, z = values["distance_m"], values["elevation_m"]
-    if d.size < 2:
-        raise ScenarioError(f"{where}: {path} has {d.size} data row(s); a profile needs 2 or more")
-    step = np.diff(d)
-    if np.any(step <= 0.0):
-        i = int(np.flatnonzero(step <= 0.0)[0]) + 1
-        raise ScenarioError(
-            f"{where}: {path}:{i + 2}: distance_m = {d[i]:g} after {d[i - 1]:g} on line {i + 1}: "
-            "the distance must strictly increase (sample spacing > 0)"
-        )
+    where = f"{key} = {name!r}: "
+    d, z = read_profile_samples(path, PROFILE_COLUMNS, error=ScenarioError, where=where)
     try:  # the very resampling the run does (load_profile_csv)
         profile = Profile.from_samples(d, z, name=path.stem, source=f"measured: {path}")
     except ValueError as exc:
-        raise ScenarioError(f"{where}: {path}: {exc}") from None
+        raise ScenarioError(f"{where}{path}: {exc}") from None
     return ProfileFile(path, profile.s0_m, profile.end_m, profile.ds_m, profile.n_points)
 
 

@@ -33,7 +33,6 @@ References
 
 from __future__ import annotations
 
-import difflib
 import math
 from dataclasses import dataclass
 
@@ -41,6 +40,7 @@ import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
+from vbi.checked_csv import suggest
 from vbi.config import ScenarioError
 from vbi.diagram import CoupledModel, build_coupled_model
 from vbi.equilibrium import StaticEquilibriumError, solve_static_equilibrium
@@ -142,8 +142,7 @@ def select_outputs(names: list[str] | str, available: list[str]) -> list[str]:
     names = [names] if isinstance(names, str) else list(names)
     for name in names:
         if name not in available:
-            close = difflib.get_close_matches(name, available, n=5, cutoff=0.5)
-            hint = f"; close names: {', '.join(close)}" if close else ""
+            hint = suggest(name, available, n=5, cutoff=0.5)
             raise ScenarioError(
                 f"output column {name!r} is not logged by this scenario{hint} (the run's "
                 f"{len(available)} columns: `vbi run` writes them, or see "

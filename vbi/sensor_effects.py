@@ -10,13 +10,13 @@ model's columns before any simulation.
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 
+from vbi.checked_csv import suggest
 from vbi.config import ScenarioError, value
 
 __all__ = ["SensorsConfig", "apply_sensor_effects", "check_columns"]
@@ -45,14 +45,10 @@ def check_columns(cfg: SensorsConfig, columns: Iterable[str]) -> None:
     for key in ("gain", "delay_s"):
         for name in getattr(cfg, key):
             if name not in known:
-                close = difflib.get_close_matches(name, known, n=5, cutoff=0.5)
-                hint = (
-                    "similar columns: " + ", ".join(close)
-                    if close
-                    else f"the run logs {len(known)} columns (`Result.data.columns`)"
-                )
                 raise ScenarioError(
-                    f"sensors.{key}.{name}: unknown column {name!r} of this model; {hint}"
+                    f"sensors.{key}.{name}: unknown column {name!r} of this model"
+                    f"{suggest(name, known, n=5, cutoff=0.5)}; the run logs {len(known)} "
+                    "columns (`Result.data.columns`)"
                 )
 
 

@@ -411,9 +411,9 @@ def _bad_records(tmp_path: Path) -> dict[str, tuple[Path, str]]:
     return {
         "nan": (
             _write(tmp_path / "nan.csv", nan),
-            f"line 41, column {FLOOR_COL!r}: 'nan' is not a finite number",
+            f"nan.csv:41:25: {FLOOR_COL} = 'nan' is not a finite number",
         ),
-        "non_monotonic": (_write(tmp_path / "back.csv", back), "line 32, column 'time_s'"),
+        "non_monotonic": (_write(tmp_path / "back.csv", back), "back.csv:32:1: time_s = 0.29 s after 0.3 s on line 31"),
         "too_short": (
             _write(tmp_path / "short.csv", _good_rows(600)),
             "lasts 5.99 s (600 samples); at least 10 s",
@@ -425,7 +425,7 @@ def _bad_records(tmp_path: Path) -> dict[str, tuple[Path, str]]:
         ),
         "missing_column": (
             _write(tmp_path / "miss.csv", missing),
-            f"line 1: no column {FLOOR_COL!r}",
+            f"miss.csv:1: no column {FLOOR_COL!r}",
         ),
         "empty": (_write(tmp_path / "empty.csv", [""]), "the file is empty"),
         "absent": (tmp_path / "nope.csv", "does not exist"),

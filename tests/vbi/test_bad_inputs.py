@@ -471,47 +471,48 @@ CASES: dict[str, Case] = {
         message="irregularity.file = 'p.csv': {d}/p.csv:3:3: byte 0xb5 is not UTF-8",
     ),
     "profile_empty": run_case(
-        scenario=measured(), files={"p.csv": ""}, message="p.csv is empty; expected a CSV"
+        scenario=measured(), files={"p.csv": ""}, message="p.csv: the file is empty; expected a header line"
     ),
     "profile_columns": run_case(
         scenario=measured(),
         files={"p.csv": "s,z\n0,0\n30,0\n"},
-        message="p.csv has no column 'distance_m' (its header: s, z)",
+        message="p.csv:1: no column 'distance_m' (a profile CSV has the columns distance_m, "
+        "elevation_m); the file has the columns s, z",
     ),
     "profile_nan": run_case(
         scenario=measured(),
         files={"p.csv": "distance_m,elevation_m\n-5,0\n10,nan\n30,0\n"},
-        message="p.csv:3: elevation_m = 'nan' is not a finite number",
+        message="p.csv:3:4: elevation_m = 'nan' is not a finite number",
     ),
     "profile_text": run_case(
         scenario=measured(),
         files={"p.csv": "distance_m,elevation_m\n-5,0\n10,0\nabc,0\n30,0\n"},
-        message="p.csv:4: distance_m = 'abc' is not a finite number",
+        message="p.csv:4:1: distance_m = 'abc' is not a finite number",
     ),
     "profile_empty_cell": run_case(
         scenario=measured(),
         files={"p.csv": "distance_m,elevation_m\n-5,0\n10,\n30,0\n"},
-        message="p.csv:3: elevation_m = '' is not a finite number",
+        message="p.csv:3:4: elevation_m = '' is not a finite number (an empty cell",
     ),
     "profile_unsorted": run_case(
         scenario=measured(),
         files={"p.csv": "distance_m,elevation_m\n-5,0\n20,0\n10,0\n30,0\n"},
-        message="p.csv:4: distance_m = 10 after 20 on line 3: the distance must strictly",
+        message="p.csv:4:1: distance_m = 10 after 20 on line 3: the distance must strictly",
     ),
     "profile_repeated_distance": run_case(
         scenario=measured(),
         files={"p.csv": "distance_m,elevation_m\n-5,0\n10,0\n10,1e-3\n30,0\n"},
-        message="p.csv:4: distance_m = 10 after 10 on line 3",
+        message="p.csv:4:1: distance_m = 10 after 10 on line 3",
     ),
     "profile_one_row": run_case(
         scenario=measured(),
         files={"p.csv": "distance_m,elevation_m\n0,0\n"},
-        message="p.csv has 1 data row(s); a profile needs 2 or more",
+        message="p.csv: 1 data row(s); a profile needs 2 or more",
     ),
     "profile_ragged": run_case(
         scenario=measured(),
         files={"p.csv": "distance_m,elevation_m\n-5,0\n10,0,7\n30,0\n"},
-        message="p.csv is not a readable CSV (",
+        message="p.csv:3:6: 3 fields where the header has 2: not a valid CSV table",
     ),
     "profile_too_short": run_case(
         scenario=measured(),

@@ -309,7 +309,7 @@ def test_sensor_keys_in_a_run():
     # 4 samples at 1 kHz: an exact shift (measured 2e-16 of the peak)
     np.testing.assert_allclose(shifted[4:], 0.8 * plain[:-4], rtol=1e-12, atol=1e-14)
     table["sensors"] = {"gain": {"bridge_span1_midspan_acceleration": 2.0}}
-    with pytest.raises(ScenarioError, match=r"similar columns: " + col):
+    with pytest.raises(ScenarioError, match=f"did you mean {col!r}"):
         run(table)
     with pytest.raises(ScenarioError, match=r"sensors.gain.x = -1.0 is out of range"):
         scenario_from_dict({"sensors": {"gain": {"x": -1.0}}})

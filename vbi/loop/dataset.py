@@ -37,9 +37,6 @@ the first data row is line 2.
 
 from __future__ import annotations
 
-import csv
-import difflib
-import io
 import json
 import math
 import re
@@ -53,6 +50,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from vbi.checked_csv import decode_utf8, read_csv, suggest
 from vbi.loop.band import GRID_JITTER, noise_levels, uniform_rate
 
 __all__ = [
@@ -266,22 +264,6 @@ def _where(path: Path, line: int | None) -> str:
     return f"{path}: line {line}" if line else f"{path}"
 
 
-def _suggest(word: str, options: Sequence[str]) -> str:
-    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
-    return f" (did you mean {close[0]!r}?)" if close else ""
-
-
-def _decode(path: Path, raw: bytes) -> str:
-    try:
-        return raw.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        line = raw[: exc.start].count(b"\n") + 1
-        raise DatasetError(
-            f"{path}: line {line}: not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset "
-            f"{exc.start}); save the file as UTF-8"
-        ) from None
-
-
 # ------------------------------------------------------------------ dataset.toml
 def _check_keys(
     table: Mapping,
@@ -294,7 +276,7 @@ def _check_keys(
         if key not in allowed:
             raise DatasetError(
                 f"{_where(path, line_of(key))}: unknown key {key!r} in {what}"
-                f"{_suggest(key, allowed)}; allowed: {', '.join(allowed)}"
+                f"{suggest(key, allowed)}; allowed: {', '.join(allowed)}"
             )
 
 
@@ -410,7 +392,7 @@ def _parse_toml(path: Path) -> tuple[dict, _Locator]:
         ) from None
     except IsADirectoryError:
         raise DatasetError(f"{path}: is a folder, expected the file {DATASET_FILE}") from None
-    text = _decode(path, raw)
+    text = decode_utf8(raw, str(path), DatasetError)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -420,74 +402,23 @@ def _parse_toml(path: Path) -> tuple[dict, _Locator]:
 
 # ------------------------------------------------------------------ passage CSV files
 def _read_passage(path: Path, channels: Sequence[str], min_samples: int) -> pd.DataFrame:
-    text = _decode(path, path.read_bytes()).rstrip("\r\n\t ")
-    if not text:
+    table = read_csv(
+        path,
+        channels,
+        error=DatasetError,
+        first=TIME_COLUMN,
+        column_use=lambda name: f" for channel {name!r}",
+    )
+    if table.n_rows < min_samples:
         raise DatasetError(
-            f"{path}: the file is empty; expected a header line {TIME_COLUMN},"
-            + ",".join(channels)
-            + " and data rows"
-        )
-    header = next(csv.reader([text.split("\n", 1)[0].rstrip("\r")]))
-    header = [h.strip() for h in header]
-    if not header or header[0] != TIME_COLUMN:
-        raise DatasetError(
-            f"{path}: line 1: the first column is {header[0] if header else ''!r}; expected "
-            f"{TIME_COLUMN!r} (the scenario's time in seconds)"
-        )
-    seen: set[str] = set()
-    for h in header:
-        if h in seen:
-            raise DatasetError(f"{path}: line 1: column {h!r} appears twice in the header")
-        seen.add(h)
-    for name in channels:
-        if name not in seen:
-            raise DatasetError(
-                f"{path}: line 1: no column {name!r} for channel {name!r}{_suggest(name, header)}; "
-                f"the file has columns {', '.join(header)}"
-            )
-    try:
-        frame = pd.read_csv(
-            io.StringIO(text),
-            skip_blank_lines=False,
-            skipinitialspace=True,
-            dtype=str,
-            keep_default_na=False,
-        )
-    except (pd.errors.ParserError, ValueError) as exc:
-        raise DatasetError(f"{path}: not a valid CSV table: {str(exc).strip()}") from None
-    frame.columns = [str(c).strip() for c in frame.columns]
-    n = len(frame)
-    if n < min_samples:
-        raise DatasetError(
-            f"{path}: {n} data rows; at least {min_samples} samples are needed (resampling and "
-            "Welch spectra)"
+            f"{path}: {table.n_rows} data rows; at least {min_samples} samples are needed "
+            "(resampling and Welch spectra)"
         )
     cols = [TIME_COLUMN, *channels]
-    values = np.empty((n, len(cols)))
-    for j, col in enumerate(cols):
-        raw = frame[col]
-        num = pd.to_numeric(raw.str.strip(), errors="coerce").to_numpy(dtype=float)
-        bad = ~np.isfinite(num)
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
-            row = frame.iloc[i]
-            if all(pd.isna(c) or not str(c).strip() for c in row):
-                raise DatasetError(f"{path}: line {i + 2} is empty: expected a row of numbers")
-            cell = raw.iloc[i]
-            shown = "an empty cell" if pd.isna(cell) or not str(cell).strip() else repr(cell)
-            raise DatasetError(
-                f"{path}: line {i + 2}, column {col!r}: {shown} is not a finite number "
-                f"({int(bad.sum())} such value(s) in the column)"
-            )
-        values[:, j] = num
+    numbers = table.numbers(cols)
+    values = np.column_stack([numbers[c] for c in cols])
     t = values[:, 0]
-    step = np.diff(t)
-    if np.any(step <= 0.0):
-        i = int(np.flatnonzero(step <= 0.0)[0]) + 1
-        raise DatasetError(
-            f"{path}: line {i + 2}, column {TIME_COLUMN!r}: time {float(t[i])!r} s after "
-            f"{float(t[i - 1])!r} s on line {i + 1}: time must strictly increase"
-        )
+    table.increasing(TIME_COLUMN, t, "time", " s")
     data = pd.DataFrame(values[:, 1:], columns=list(channels), index=pd.Index(t, name=TIME_COLUMN))
     return data
 
@@ -688,7 +619,7 @@ def check_against_model(
             raise DatasetError(
                 f"{_where(toml_path, loc.key('channel', i, 'model'))}: [[channel]] #{i + 1} "
                 f"({ch.name!r}) model = {ch.model!r} is not a column of the model's output"
-                f"{_suggest(ch.model, cols)}; the model has: {shown}"
+                f"{suggest(ch.model, cols)}; the model has: {shown}"
             )
     for p in dataset.passages:
         if p.file not in run_durations:

@@ -44,7 +44,6 @@ base-10 ratio ``G = 10^(3/10)``).
 
 from __future__ import annotations
 
-import difflib
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -55,6 +54,7 @@ import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 from scipy.signal import welch
 
+from vbi.checked_csv import suggest
 from vbi.loop.dataset import MIN_SAMPLES, TIME_COLUMN, Dataset
 
 __all__ = [
@@ -119,10 +119,9 @@ def _model_columns(simulated: pd.DataFrame, columns: Mapping[str, str]) -> None:
     have = [str(c) for c in simulated.columns]
     for channel, col in columns.items():
         if col not in simulated.columns:
-            close = difflib.get_close_matches(col, have, n=1, cutoff=0.6)
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
             raise ResidualError(
-                f"channel {channel!r}: model column {col!r} is not in the simulated data{hint}"
+                f"channel {channel!r}: model column {col!r} is not in the simulated data"
+                f"{suggest(col, have)}"
             )
 
 

@@ -16,7 +16,9 @@ import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["Profile", "load_profile_csv"]
+from vbi.checked_csv import ErrorClass, read_csv
+
+__all__ = ["Profile", "load_profile_csv", "read_profile_samples"]
 
 
 def _positive(name: str, value: float) -> float:
@@ -289,24 +291,39 @@ def load_profile_csv(
     Raises
     ------
     ValueError
-        Missing column (message lists the available ones), non-finite values or
-        non-monotonic distance (message gives the offending CSV data row).
+        At ``path:line:column`` (:func:`read_profile_samples`): a missing column (with the
+        file's columns), a value that is not a finite number, a distance that does not
+        increase, fewer than 2 rows, a file that is not UTF-8 CSV.
     """
     p = Path(path)
-    frame = pd.read_csv(p)
-    for col in (distance_column, elevation_column):
-        if col not in frame.columns:
-            raise ValueError(
-                f"column {col!r} not found in {str(p)!r}; available columns: "
-                f"{', '.join(map(str, frame.columns))}"
-            )
-    try:
-        return Profile.from_samples(
-            frame[distance_column].to_numpy(dtype=float),
-            frame[elevation_column].to_numpy(dtype=float),
-            spacing_m=spacing_m,
-            name=p.stem if name is None else name,
-            source=f"measured: {p}",
-        )
-    except ValueError as err:
-        raise ValueError(f"{p}: {err} (index counts data rows from 0)") from err
+    d, z = read_profile_samples(p, (distance_column, elevation_column))
+    return Profile.from_samples(
+        d, z, spacing_m=spacing_m, name=p.stem if name is None else name, source=f"measured: {p}"
+    )
+
+
+def read_profile_samples(
+    path: Path,
+    columns: tuple[str, str] = ("distance_m", "elevation_m"),
+    *,
+    error: ErrorClass = ValueError,
+    where: str = "",
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The samples (distance [m], elevation [m]) of a measured profile CSV, checked by
+    :func:`vbi.checked_csv.read_csv`: the two ``columns`` present, finite numbers, two rows
+    or more, the distance strictly increasing; else ``error`` (prefixed by ``where``) at the
+    file's line and column."""
+    table = read_csv(
+        path,
+        columns,
+        error=error,
+        where=where,
+        what="a profile CSV file",
+        column_use=lambda _: f" (a profile CSV has the columns {', '.join(columns)})",
+    )
+    values = table.numbers(columns)
+    d, z = values[columns[0]], values[columns[1]]
+    if d.size < 2:
+        raise error(f"{table.where}: {d.size} data row(s); a profile needs 2 or more")
+    table.increasing(columns[0], d, "the distance")
+    return d, z

@@ -203,31 +203,31 @@ BAD = {
     ),
     "missing_channel_column": (
         dict(b=_csv(50, 200.0).replace("bridge_uz", "bridge_u", 1)),
-        ["pass_b.csv: line 1", "no column 'bridge_uz'", "did you mean 'bridge_u'"],
+        ["pass_b.csv:1:", "no column 'bridge_uz'", "did you mean 'bridge_u'"],
     ),
     "nan_value": (
         dict(a=_csv_edit(5, 1, "nan")),
-        ["pass_a.csv: line 7", "column 'body_az'", "'nan' is not a finite number"],
+        ["pass_a.csv:7:6:", "body_az = 'nan' is not a finite number"],
     ),
     "inf_value": (
         dict(b=_csv_edit(30, 2, "inf", _csv(50, 200.0))),
-        ["pass_b.csv: line 32", "column 'bridge_uz'", "'inf'"],
+        ["pass_b.csv:32:25:", "bridge_uz = 'inf'"],
     ),
     "empty_cell": (
         dict(a=_csv_edit(12, 2, "")),
-        ["pass_a.csv: line 14", "column 'bridge_uz'", "an empty cell"],
+        ["pass_a.csv:14:25:", "bridge_uz = ''", "an empty cell"],
     ),
     "text_value": (
         dict(a=_csv_edit(3, 1, "0.1.2")),
-        ["pass_a.csv: line 5", "column 'body_az'", "'0.1.2'"],
+        ["pass_a.csv:5:6:", "body_az = '0.1.2'"],
     ),
     "time_repeated": (
         dict(a=_csv_edit(20, 0, "0.19")),
-        ["pass_a.csv: line 22", "column 'time_s'", "0.19 s after 0.19 s on line 21", "strictly"],
+        ["pass_a.csv:22:1:", "time_s = 0.19 s after 0.19 s on line 21", "strictly"],
     ),
     "time_nan": (
         dict(a=_csv_edit(0, 0, "NaN")),
-        ["pass_a.csv: line 2", "column 'time_s'"],
+        ["pass_a.csv:2:1:", "time_s = 'NaN'"],
     ),
     "too_few_samples": (
         dict(a=_csv(5)),
@@ -239,15 +239,15 @@ BAD = {
     ),
     "toml_not_utf8": (
         dict(toml=_edit_toml('name = "tiny"', 'name = "ti\udcffny"')),
-        ["dataset.toml: line 2", "not UTF-8"],
+        ["dataset.toml:2:11:", "byte 0xff is not UTF-8"],
     ),
     "csv_not_utf8": (
         dict(b=_csv(50, 200.0).replace("\n0.05,", "\n0.05\udce9,", 1)),
-        ["pass_b.csv: line 12", "not UTF-8"],
+        ["pass_b.csv:12:5:", "byte 0xe9 is not UTF-8"],
     ),
     "first_column_not_time": (
         dict(a=_csv().replace("time_s,", "t,", 1)),
-        ["pass_a.csv: line 1", "first column is 't'", "expected 'time_s'"],
+        ["pass_a.csv:1:1:", "first column is 't'", "expected 'time_s'"],
     ),
     "negative_noise": (
         dict(toml=_edit_toml("noise_rms = 0.01", "noise_rms = -0.01")),
@@ -271,15 +271,15 @@ BAD = {
     ),
     "duplicate_csv_header": (
         dict(a=_csv().replace("time_s,body_az,bridge_uz", "time_s,body_az,body_az", 1)),
-        ["pass_a.csv: line 1", "'body_az' appears twice"],
+        ["pass_a.csv:1:16:", "'body_az' appears twice"],
     ),
     "ragged_row": (
         dict(a=_csv_edit(8, 2, "0.0,5")),
-        ["pass_a.csv: not a valid CSV table", "Expected 3 fields in line 10, saw 4"],
+        ["pass_a.csv:10:29:", "4 fields where the header has 3", "not a valid CSV table"],
     ),
     "blank_line": (
         dict(a=_csv().replace("\n0.1,", "\n\n0.1,", 1)),
-        ["pass_a.csv: line 12 is empty"],
+        ["pass_a.csv:12:1:", "line 12 is empty"],
     ),
     "channel_named_time": (
         dict(toml=_edit_toml('name = "bridge_uz"', 'name = "time_s"')),

@@ -413,7 +413,10 @@ def _bad_records(tmp_path: Path) -> dict[str, tuple[Path, str]]:
             _write(tmp_path / "nan.csv", nan),
             f"nan.csv:41:25: {FLOOR_COL} = 'nan' is not a finite number",
         ),
-        "non_monotonic": (_write(tmp_path / "back.csv", back), "back.csv:32:1: time_s = 0.29 s after 0.3 s on line 31"),
+        "non_monotonic": (
+            _write(tmp_path / "back.csv", back),
+            "back.csv:32:1: time_s = 0.29 s after 0.3 s on line 31",
+        ),
         "too_short": (
             _write(tmp_path / "short.csv", _good_rows(600)),
             "lasts 5.99 s (600 samples); at least 10 s",

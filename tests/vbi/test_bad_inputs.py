@@ -471,7 +471,9 @@ CASES: dict[str, Case] = {
         message="irregularity.file = 'p.csv': {d}/p.csv:3:3: byte 0xb5 is not UTF-8",
     ),
     "profile_empty": run_case(
-        scenario=measured(), files={"p.csv": ""}, message="p.csv: the file is empty; expected a header line"
+        scenario=measured(),
+        files={"p.csv": ""},
+        message="p.csv: the file is empty; expected a header line",
     ),
     "profile_columns": run_case(
         scenario=measured(),

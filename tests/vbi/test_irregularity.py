@@ -411,7 +411,12 @@ def test_measured_profile_errors(tmp_path) -> None:
     pd.DataFrame({"distance_m": [0.0, 1.0, 0.5, 2.0], "elevation_m": [0, 1, 2, 3]}).to_csv(
         bad, index=False
     )
-    with pytest.raises(ValueError, match=r"bad.csv:4:1: distance_m = 0.5 after 1 on line 3: the distance must strictly"):
+    with pytest.raises(
+        ValueError,
+        match=r"bad.csv:4:1: distance_m = 0.5 after 1 on line 3: the distance must strictly",
+    ):
         load_profile_csv(bad)
-    with pytest.raises(ValueError, match=r"bad.csv:1: no column 'x'.*the file has the columns distance_m"):
+    with pytest.raises(
+        ValueError, match=r"bad.csv:1: no column 'x'.*the file has the columns distance_m"
+    ):
         load_profile_csv(bad, distance_column="x")

@@ -35,7 +35,6 @@ import inspect
 import json
 import logging
 import os
-import tempfile
 import time
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -43,6 +42,8 @@ from typing import Any, TypeVar
 
 import numpy as np
 import scipy.sparse as sp
+
+from vbi.atomic_file import atomic_open
 
 __all__ = [
     "CODE_VERSION",
@@ -244,26 +245,17 @@ def _decode(node: Any, arrays: Mapping[str, np.ndarray]) -> Any:
     raise ValueError(f"unknown cache node {sorted(node)}")
 
 
-def _atomic_write(path: Path, write: Callable[[Any], None], mode: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    try:
-        with os.fdopen(fd, mode) as fh:
-            write(fh)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def save_result(path_stem: Path, result: Any, metadata: Mapping[str, Any]) -> None:
     """Write ``result`` as ``<stem>.npz`` (arrays) and ``<stem>.json`` (schema + metadata)."""
     arrays: dict[str, np.ndarray] = {}
     schema = _encode(result, arrays)
     path_stem.parent.mkdir(parents=True, exist_ok=True)
     npz = path_stem.with_suffix(".npz")
-    _atomic_write(npz, lambda fh: np.savez(fh, **arrays), "wb")
+    with atomic_open(npz, "wb") as fh:
+        np.savez(fh, **arrays)
     meta = {**metadata, "schema": schema, "arrays": sorted(arrays)}
-    _atomic_write(path_stem.with_suffix(".json"), lambda fh: json.dump(meta, fh, indent=1), "w")
+    with atomic_open(path_stem.with_suffix(".json"), "w") as fh:
+        json.dump(meta, fh, indent=1)
 
 
 def load_result(path_stem: Path, *, key: str | None = None) -> Any:

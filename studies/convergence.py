@@ -27,12 +27,10 @@ Command line::
 from __future__ import annotations
 
 import argparse
-import contextlib
 import csv
 import hashlib
 import json
 import math
-import os
 import sys
 import tempfile
 import warnings
@@ -44,6 +42,7 @@ import numpy as np
 import pandas as pd
 
 from vbi import simulate as _sim
+from vbi.atomic_file import atomic_open
 from vbi.config import ScenarioError
 from vbi.provenance import scenario_hash
 from vbi.scenario import Scenario, load_scenario
@@ -190,27 +189,12 @@ def check_writable(path: Path) -> None:
 
 def write_rows(path: Path, columns: list[str], rows: list[dict[str, str]]) -> None:
     """Write the whole study CSV atomically: a temporary file beside it, synced, then renamed
-    over it (a killed run leaves the previous file or the new one, never half a row)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            writer = csv.DictWriter(fh, fieldnames=columns, lineterminator="\n")
-            writer.writeheader()
-            writer.writerows(rows)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-    with contextlib.suppress(OSError):
-        dfd = os.open(path.parent, os.O_RDONLY)
-        try:
-            os.fsync(dfd)
-        finally:
-            os.close(dfd)
+    over it (a killed run leaves the previous file or the new one, never half a row):
+    :func:`vbi.atomic_file.atomic_open`."""
+    with atomic_open(path, "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=columns, lineterminator="\n")
+        writer.writeheader()
+        writer.writerows(rows)
 
 
 def _sweep(

@@ -23,7 +23,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from studies.sweep_store import atomic_write_bytes, read_case
+from studies.sweep_store import read_case
+from vbi.atomic_file import atomic_write_bytes
 from vbi.provenance import package_version
 
 #: format tag of ``study.json``

@@ -82,6 +82,8 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
             "vbi.file_checks",
             # the one checked CSV reader of measured files, "did you mean", UTF-8 locator
             "vbi.checked_csv",
+            # the one atomic file writer (study tables, result cache)
+            "vbi.atomic_file",
             # the [sensors] gain and delay on a result table (pandas)
             "vbi.sensor_effects",
             # one BLAS thread in each worker of the loop's and the sweep's process pools

@@ -25,10 +25,10 @@ from vbi.backcalc_scenario import bogie_from_scenario
 from vbi.cli import main
 from vbi.config import from_table
 from vbi.file_checks import check_profile_csv
+from vbi.frequency.bands import welch_band_rms
 from vbi.frequency.linear_system import rigid_track_model, state_space
 from vbi.kinds import get_kind
 from vbi.scenario import load_scenario
-from vbi.signals import band_rms
 from vbi.simulate import simulate
 from vbi.track.backcalc import (
     BackcalcResult,
@@ -140,7 +140,9 @@ def _reference(profile: Profile, data: pd.DataFrame, res: BackcalcResult, start_
 
 def _compare(a: np.ndarray, b: np.ndarray, rate_hz: float) -> tuple[float, np.ndarray]:
     """Correlation of ``a`` with ``b`` and their band levels' ratio [dB] (Welch, 8 s)."""
-    db = 20 * np.log10(band_rms(a, rate_hz, BANDS, 8.0) / band_rms(b, rate_hz, BANDS, 8.0))
+    db = 20 * np.log10(
+        welch_band_rms(a, rate_hz, BANDS, 8.0) / welch_band_rms(b, rate_hz, BANDS, 8.0)
+    )
     return float(np.corrcoef(a, b)[0, 1]), db
 
 

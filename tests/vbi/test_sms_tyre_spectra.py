@@ -1,6 +1,6 @@
 """Seed 003 sec. 4, Figure 10: where in frequency the IWTCM tyre raises the response over the
 FIALA tyre at 3 MN/m, from the band RMS of the whole ``sms_tyre_iwtcm_vs_fiala`` example
-(:func:`vbi.signals.band_rms`, Welch PSD, 2 s segments).
+(:func:`vbi.frequency.bands.welch_band_rms`, Welch PSD, 2 s segments).
 
 The paper: the tyre-force spectrum is larger over the whole range; the bogie's is larger above
 7.35 Hz with small differences at low frequency; the car body's is larger within 5.5-23.7 Hz;
@@ -17,8 +17,8 @@ strict xfail. The four runs of the whole example take about 45 s: the slow suite
 import numpy as np
 import pytest
 
+from vbi.frequency.bands import welch_band_rms
 from vbi.plots import plot_paper_spectra
-from vbi.signals import band_rms
 
 pytestmark = pytest.mark.slow
 
@@ -44,7 +44,7 @@ def ratios(runs):
         rms = []
         for r in runs.values():
             t = r.data.index.to_numpy(dtype=float)
-            rms.append(band_rms(r.data[col].to_numpy(), 1.0 / np.median(np.diff(t)), BANDS))
+            rms.append(welch_band_rms(r.data[col].to_numpy(), 1.0 / np.median(np.diff(t)), BANDS))
         out[name] = rms[0] / rms[1]
         print(f"{name:7s} IWTCM / FIALA band RMS {out[name].round(3)} in {BANDS} Hz")
     return out

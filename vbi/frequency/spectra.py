@@ -59,13 +59,11 @@ from numpy.typing import ArrayLike, NDArray
 from vbi.track.psd import resolve_psd
 
 __all__ = [
-    "band_rms",
     "band_variance_from_psd",
     "response_csd",
     "response_psd",
     "rms_from_psd",
     "temporal_psd",
-    "third_octave_bands",
     "time_lags",
     "welch_expectation",
     "wheel_input_csd",
@@ -477,44 +475,6 @@ def rms_from_psd(
     return np.sqrt(band_variance_from_psd(f_hz, psd, f_min=f_min, f_max=f_max, method=method))
 
 
-def band_rms(f_hz: ArrayLike, psd: ArrayLike, edges_hz: ArrayLike) -> NDArray[np.float64]:
-    """RMS in each of consecutive frequency bands (e.g. one-third octaves).
-
-    Parameters
-    ----------
-    f_hz : array_like (n_f,)
-        Frequencies [Hz], increasing.
-    psd : array_like (n_f, ...)
-        One-sided PSD, frequency along axis 0.
-    edges_hz : array_like (n_b + 1,)
-        Increasing band edges [Hz] inside ``[f_hz[0], f_hz[-1]]``.
-
-    Returns
-    -------
-    numpy.ndarray (n_b, ...)
-        RMS of each band; the PSD is taken piecewise linear between grid points and band
-        edges (trapezoid rule on the grid refined by the edges), so the squares of the band
-        values add up to the variance of the whole band.
-    """
-    f = _frequencies(f_hz)
-    s = np.asarray(psd, dtype=float)
-    if s.shape[:1] != (f.size,):
-        raise ValueError(f"psd must have {f.size} rows (one per frequency); got {s.shape}")
-    e = _frequencies(edges_hz, "edges_hz")
-    if e[0] < f[0] or e[-1] > f[-1]:
-        raise ValueError(
-            f"edges_hz must lie inside the grid [{f[0]}, {f[-1]}] Hz; got [{e[0]}, {e[-1]}]"
-        )
-    grid = np.union1d(f, e)
-    flat = s.reshape(f.size, -1)
-    sg = np.stack([np.interp(grid, f, flat[:, k]) for k in range(flat.shape[1])], axis=1)
-    pieces = 0.5 * (sg[1:] + sg[:-1]) * np.diff(grid)[:, None]
-    cum = np.concatenate([np.zeros((1, sg.shape[1])), np.cumsum(pieces, axis=0)])
-    idx = np.searchsorted(grid, e)
-    var = np.diff(cum[idx], axis=0)
-    return np.sqrt(np.maximum(var, 0.0)).reshape((e.size - 1, *s.shape[1:]))
-
-
 def welch_expectation(
     psd_fn: Callable[[NDArray[np.float64]], ArrayLike],
     *,
@@ -593,26 +553,3 @@ def welch_expectation(
     flat = s.reshape(nu.size, -1)
     expected = (kmat * weights[None, :]) @ flat
     return kk / int(oversample) * fs / n, expected.reshape((kk.size, *s.shape[1:]))
-
-
-def third_octave_bands(
-    f_min_hz: float, f_max_hz: float
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Base-10 one-third-octave bands covering ``[f_min_hz, f_max_hz]`` (IEC 61260-1).
-
-    Returns
-    -------
-    centres : numpy.ndarray (n_b,)
-        Exact mid-band frequencies ``10^(k/10)`` Hz whose bands overlap the range.
-    edges : numpy.ndarray (n_b + 1,)
-        Band edges ``centre * 10^(-+1/20)`` [Hz].
-    """
-    lo, hi = float(f_min_hz), float(f_max_hz)
-    if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 < lo < hi):
-        raise ValueError(f"need 0 < f_min_hz < f_max_hz; got {f_min_hz!r}, {f_max_hz!r}")
-    k0 = math.ceil(10.0 * math.log10(lo) - 0.5)
-    k1 = math.floor(10.0 * math.log10(hi) + 0.5)
-    k = np.arange(k0, k1 + 1)
-    centres = 10.0 ** (k / 10.0)
-    edges = 10.0 ** ((np.append(k, k[-1] + 1) - 0.5) / 10.0)
-    return centres, edges

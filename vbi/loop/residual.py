@@ -55,6 +55,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.signal import welch
 
 from vbi.checked_csv import suggest
+from vbi.frequency.bands import band_index, fractional_octave_bands
 from vbi.loop.dataset import MIN_SAMPLES, TIME_COLUMN, Dataset
 
 __all__ = [
@@ -75,7 +76,6 @@ __all__ = [
 ]
 
 FORMS = ("time", "spectral", "whittle")
-_G = 10.0**0.3  # IEC 61260 base-10 octave ratio
 
 
 class ResidualError(ValueError):
@@ -238,48 +238,6 @@ def noise_psd(noise_rms: float, fs: float, frequency_hz: ArrayLike) -> NDArray[n
     return np.where(edge, 1.0, 2.0) * (noise_rms * noise_rms / fs)
 
 
-def fractional_octave_bands(
-    f_lo_hz: float, f_hi_hz: float, fraction: int = 3
-) -> NDArray[np.float64]:
-    """IEC 61260 base-10 fractional-octave bands between two frequencies.
-
-    Mid-band frequencies ``1000 G^(x/b)`` (``b`` odd) or ``1000 G^((2x+1)/(2b))`` (``b``
-    even), ``G = 10^(3/10)``; edges ``f_m G^(-1/(2b))`` and ``f_m G^(1/(2b))``. Adjacent bands
-    touch.
-
-    Parameters
-    ----------
-    f_lo_hz, f_hi_hz : float
-        Range [Hz] (> 0): every band that overlaps it.
-    fraction : int
-        ``b``: 1 for octaves, 3 for third-octaves.
-
-    Returns
-    -------
-    numpy.ndarray, (k, 3)
-        Rows ``(lower edge, mid-band, upper edge)`` [Hz], increasing.
-    """
-    if isinstance(fraction, bool) or not isinstance(fraction, int) or fraction < 1:
-        raise ValueError(f"fraction = {fraction!r}: must be an integer >= 1 (1 octave, 3 third)")
-    if not (0.0 < f_lo_hz < f_hi_hz and math.isfinite(f_hi_hz)):
-        raise ValueError(f"band range ({f_lo_hz!r}, {f_hi_hz!r}) Hz: need 0 < f_lo < f_hi")
-    b = fraction
-    half = _G ** (1.0 / (2 * b))
-
-    def mid(x: NDArray[np.float64]) -> NDArray[np.float64]:
-        return 1000.0 * _G ** (x / b if b % 2 else (2 * x + 1) / (2 * b))
-
-    def index(f: float) -> float:  # inverse of mid
-        e = b * math.log(f / 1000.0) / math.log(_G)
-        return e if b % 2 else e - 0.5
-
-    x = np.arange(math.floor(index(f_lo_hz / half)), math.ceil(index(f_hi_hz * half)) + 1)
-    fm = mid(x.astype(float))
-    bands = np.column_stack([fm / half, fm, fm * half])
-    keep = (bands[:, 2] > f_lo_hz) & (bands[:, 0] < f_hi_hz)
-    return bands[keep]
-
-
 def band_table(
     frequency_hz: ArrayLike,
     psd_measured: ArrayLike,
@@ -329,10 +287,8 @@ def band_table(
     lo = f[f > 0][0] if f_min_hz is None else float(f_min_hz)
     hi = f[-1] + 0.5 * df if f_max_hz is None else float(f_max_hz)
     bands = fractional_octave_bands(lo, hi, fraction)
-    use = (f > 0) & (f >= lo) & (f < hi)
-    # band of each bin: searchsorted on the lower edges (bands touch)
-    k = np.searchsorted(bands[:, 0], f, side="right") - 1
-    use &= (k >= 0) & (f < bands[np.clip(k, 0, None), 2])
+    k = band_index(f, bands)
+    use = (f > 0) & (f >= lo) & (f < hi) & (k >= 0)
     nb = bands.shape[0]
     kk = k[use]
 

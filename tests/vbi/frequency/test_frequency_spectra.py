@@ -5,15 +5,14 @@ import math
 import numpy as np
 import pytest
 
+from vbi.frequency.bands import psd_band_rms, third_octave_bands
 from vbi.frequency.linear_system import frequency_response, rigid_track_model
 from vbi.frequency.spectra import (
-    band_rms,
     band_variance_from_psd,
     response_csd,
     response_psd,
     rms_from_psd,
     temporal_psd,
-    third_octave_bands,
     time_lags,
     welch_expectation,
     wheel_input_csd,
@@ -175,14 +174,14 @@ def test_simpson_is_exact_for_quadratics_on_uneven_grids(n):
     assert got == pytest.approx(hi - lo + 0.5 * (hi**2 - lo**2), rel=1e-13)
 
 
-def test_band_rms_adds_up_in_squares_and_third_octaves_tile():
+def test_psd_band_rms_adds_up_in_squares_and_third_octaves_tile():
     f = np.linspace(0.0, 100.0, 2001)
     s = np.stack([1.0 / (1.0 + f), np.exp(-f / 10.0)], axis=1)
     centres, edges = third_octave_bands(0.5, 80.0)
     # IEC 61260-1 base-10 bands: 1 Hz and 10 Hz are exact mid-band frequencies
     assert np.any(np.isclose(centres, 1.0)) and np.any(np.isclose(centres, 10.0))
     np.testing.assert_allclose(edges[1:] / edges[:-1], 10.0**0.1)
-    rms = band_rms(f, s, edges)
+    rms = psd_band_rms(f, s, edges)
     total = band_variance_from_psd(f, s, f_min=edges[0], f_max=edges[-1])
     np.testing.assert_allclose(np.sum(rms**2, axis=0), total, rtol=1e-12)
 

@@ -90,7 +90,7 @@ def test_the_noise_record_wins_over_noise_rms_and_is_low_passed(tmp_path):
         ({"lowpass_hz": 512.0}, ["lowpass_hz = 512.0", "Nyquist", "512", "line"]),
         ({"lowpass_hz": 900.0}, ["lowpass_hz = 900.0", "Nyquist"]),
         ({"lowpass_hz": -3.0}, ["lowpass_hz = -3.0", "> 0"]),
-        ({"drop": "y"}, ["quiet.csv", "line 1", "'y'"]),
+        ({"drop": "y"}, ["quiet.csv:1:", "no column 'y'"]),
         ({"shift": 2.5}, ["time_shift_max_s = 2.5", "shorter than the record p.csv"]),
         ({"shift": -0.1}, ["time_shift_max_s = -0.1", ">= 0"]),
     ],

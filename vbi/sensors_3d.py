@@ -34,6 +34,7 @@ import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from vbi.contact.tyre_formulas import chain_angular_velocity, chain_axes
 from vbi.systems import tyre_kernels
 
 #: Components per sensor point, in output order.
@@ -188,22 +189,18 @@ def chain_point_accelerations(x, vdot, index, point_body, p):
         yaw, roll, pitch = x[j[3]], x[j[4]], x[j[5]]
         dyaw, droll, dpitch = x[j[9]], x[j[10]], x[j[11]]
         ddyaw, ddroll, ddpitch = vdot[j[15]], vdot[j[16]], vdot[j[17]]
-        cy, sy = np.cos(yaw), np.sin(yaw)
-        cr, sr = np.cos(roll), np.sin(roll)
-        cp, sp = np.cos(pitch), np.sin(pitch)
-        c0 = (cy, sy, 0.0)
-        c1 = (-sy * cr, cy * cr, sr)
-        c2 = (sy * sr, -cy * sr, cr)
-        dc0 = (-sy * dyaw, cy * dyaw, 0.0)
-        dc1 = (-cy * cr * dyaw + sy * sr * droll, -sy * cr * dyaw - cy * sr * droll, cr * droll)
+        r0, c1, r2, c0, c2 = chain_axes(yaw, roll, pitch)
+        wb = chain_angular_velocity(c0, c1, dyaw, droll, dpitch)
+        # the axes' rates: c0' = yaw' z x c0, c1' = yaw' z x c1 + roll' c0 x c1 (= c2)
+        dc0 = (-c0[1] * dyaw, c0[0] * dyaw, 0.0)
+        dc1 = (-c1[1] * dyaw + c2[0] * droll, c1[0] * dyaw + c2[1] * droll, c2[2] * droll)
         for i in range(3):
-            rot[b, i, 0] = cp * c0[i] - sp * c2[i]
+            rot[b, i, 0] = r0[i]
             rot[b, i, 1] = c1[i]
-            rot[b, i, 2] = sp * c0[i] + cp * c2[i]
-            w[b, i] = droll * c0[i] + dpitch * c1[i]
+            rot[b, i, 2] = r2[i]
+            w[b, i] = wb[i]
             al[b, i] = ddroll * c0[i] + ddpitch * c1[i] + droll * dc0[i] + dpitch * dc1[i]
             ao[b, i] = vdot[j[12 + i]]
-        w[b, 2] += dyaw
         al[b, 2] += ddyaw
     n = p.shape[0]
     out = np.empty(6 * n)

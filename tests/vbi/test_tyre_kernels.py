@@ -80,8 +80,10 @@ def _max_rel(a, b):
     ("tyre_model", "start"), [("iwtcm", 28.0), ("linear", 28.0), ("iwtcm", 80.0)]
 )
 def test_compiled_contact_equals_the_numpy_code(tyre_model, start):
-    # Same formulas, same operation order where possible: measured 2e-16 relative
-    # (2026-12-16); 1e-10 is the brief's bound for a new kernel.
+    # One source of the laws (vbi.contact.tyre_formulas: radial, FIALA, linear slip, slip
+    # angle, chain axes), compiled for the kernels and called on arrays by the numpy code:
+    # measured 1.9e-14 relative at most (Mz; the same before the formulas were shared, when
+    # they were written twice); 1e-10 is the brief's bound for a new kernel.
     irr = TrackIrregularity.from_psd(
         "german_low_interference",
         lateral_psd="german_low_interference_alignment",

@@ -66,6 +66,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from vbi.contact.tyre_formulas import abs_tan, fiala_loaded, slip_angle
+
 #: Default regularization speed [m/s] of the slip denominators (see :func:`slip_quantities`).
 DEFAULT_V_EPS_M_PER_S = 0.1
 
@@ -179,22 +181,15 @@ def slip_quantities(
         raise ValueError("v_eps must be positive")
     vx = np.asarray(v_forward, dtype=float)
     vy = np.asarray(v_lateral, dtype=float)
-    speed = np.maximum(np.abs(vx), v_eps)
+    alpha, speed = slip_angle(vx, vy, v_eps)
     kappa = (np.asarray(omega_spin, dtype=float) * radius - vx) / speed
-    alpha = np.arctan2(-vy, speed)
     return kappa, alpha
-
-
-def _abs_tan(alpha: np.ndarray) -> np.ndarray:
-    """``|tan(alpha)|``, infinite for ``|alpha| >= pi/2`` (full sliding)."""
-    a = np.abs(alpha)
-    return np.where(a < 0.5 * np.pi, np.tan(a), np.inf)  # tan >= 0 on [0, pi/2)
 
 
 def combined_slip(kappa: np.ndarray, alpha: np.ndarray) -> np.ndarray:
     """Combined slip ``s = min(1, sqrt(kappa^2 + tan^2 alpha))`` [-] (seed 003 eq 24, Chrono)."""
     kappa = np.asarray(kappa, dtype=float)
-    return np.minimum(1.0, np.hypot(kappa, _abs_tan(np.asarray(alpha, dtype=float))))
+    return np.minimum(1.0, np.hypot(kappa, abs_tan(np.asarray(alpha, dtype=float))))
 
 
 def friction_coefficient(
@@ -250,6 +245,8 @@ def fiala_forces(
     The lateral branch uses ``H = clip(1 - cy |tan alpha| / (3 mu Fz), 0, 1)``: ``H = 0`` exactly
     when ``|alpha| >= alpha_c``, where the unclipped formulas give ``Fy = mu Fz sgn(alpha)`` and
     ``Mz = 0``, so the clip is the two-branch law of eqs 27-28 without a separate branch.
+    The formulas are :func:`vbi.contact.tyre_formulas.fiala_loaded`, which the compiled tyre
+    contact evaluates too.
     """
     fz = np.asarray(Fz, dtype=float)
     kappa = np.asarray(kappa, dtype=float)
@@ -257,50 +254,15 @@ def fiala_forces(
     coef = (params.cx, params.cy, params.mu0, params.mu1, params.Rt)
     loaded = fz > 0.0
     if loaded.all():  # no lift-off (the usual case): no masking
-        fx, fy, mz = _loaded_forces(fz, kappa, alpha, *coef)
+        fx, fy, mz = fiala_loaded(fz, kappa, alpha, *coef)
         if fx.shape == fy.shape == mz.shape and fy.ndim:
             return fx, fy, mz
         zero = np.zeros(np.broadcast(fx, fy, mz).shape)  # common shape, arrays for scalars
         return np.asarray(fx + zero), np.asarray(fy + zero), np.asarray(mz + zero)
     # A lifted tyre has mu Fz = 0, so every force is zero or masked below.
-    fx, fy, mz = _loaded_forces(np.where(loaded, fz, 0.0), kappa, alpha, *coef)
+    fx, fy, mz = fiala_loaded(np.where(loaded, fz, 0.0), kappa, alpha, *coef)
     zero = np.zeros(np.broadcast(fx, fy, mz).shape)
     return np.where(loaded, fx, zero), np.where(loaded, fy, zero), np.where(loaded, mz, zero)
-
-
-def _loaded_forces(
-    fz: np.ndarray,
-    kappa: np.ndarray,
-    alpha: np.ndarray,
-    cx: ArrayLike,
-    cy: ArrayLike,
-    mu0: ArrayLike,
-    mu1: ArrayLike,
-    Rt: ArrayLike,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`fiala_forces` for ``Fz >= 0`` [N] (unmasked): ``(Fx, Fy, Mz)`` [N, N, N m].
-
-    ``mu Fz = 0`` (lift-off or no friction) gives ``H = 0``, ``Fy = Mz = 0`` and ``Fx = 0``.
-    """
-    tan_a = _abs_tan(alpha)
-    mu_fz = (mu0 + (mu1 - mu0) * np.minimum(1.0, np.hypot(kappa, tan_a))) * fz
-    positive = mu_fz > 0.0  # False only for zero friction
-    safe_mu_fz = np.where(positive, mu_fz, 1.0)
-
-    # Longitudinal force, eq 25.
-    abs_k = np.abs(kappa)
-    safe_abs_k = np.where(abs_k > 0.0, abs_k, 1.0)
-    fx_sat = np.sign(kappa) * (mu_fz - mu_fz * mu_fz / (4.0 * safe_abs_k * cx))
-    fx = np.where(abs_k < mu_fz / (2.0 * cx), cx * kappa, fx_sat)
-
-    # Lateral force and aligning moment, eqs 26-28 (H <= 1 by construction).
-    h = np.maximum(1.0 - cy * tan_a / (3.0 * safe_mu_fz), 0.0)
-    h *= positive
-    sgn_a = np.sign(alpha)
-    h3 = h * h * h
-    fy = mu_fz * (1.0 - h3) * sgn_a
-    mz = -2.0 * mu_fz * Rt * (1.0 - h) * h3 * sgn_a
-    return fx, fy, mz
 
 
 def rolling_resistance_moment(

@@ -23,6 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vbi.contact.tyre_formulas import polynomial_radial
+
 #: Improved FIALA (IWTCM) radial law of seed 003 eqs 20-22: F = K2 s^2 + K1 s + C sdot.
 IWTCM_K1_N_PER_M = 2.80e6
 IWTCM_K2_N_PER_M2 = 2.91e8
@@ -69,9 +71,8 @@ def polynomial_force(
     in_contact : ndarray of bool
         True where the wheel touches the surface (always True without ``no_tension``).
     """
-    d = np.asarray(d, dtype=float)
-    force = (k1 + k2 * d) * d + c * np.asarray(d_rate, dtype=float)
-    return _apply_no_tension(force, d, no_tension)
+    d = np.asarray(d, dtype=float)  # the formula of the compiled tyre contact too
+    return polynomial_radial(d, np.asarray(d_rate, dtype=float), k1, k2, c, no_tension)
 
 
 def polynomial_stiffness(d: np.ndarray, k1: np.ndarray | float, k2: np.ndarray | float = 0.0):

@@ -34,7 +34,6 @@ References
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import Protocol
 
@@ -42,6 +41,7 @@ import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable, Joint, RigidBody
 
+from vbi.contact.tyre_formulas import chain_angular_velocity, chain_axes
 from vbi.systems import tyre_kernels
 
 
@@ -126,27 +126,11 @@ class FloatingChainCarriers:
         """
         if self.compiled:
             return tyre_kernels.chain_kinematics(np.asarray(x, dtype=float), self._x_index_c)
-        nb = self.n_bodies
-        out = np.empty((nb, 6, 3))
-        rot = np.empty((nb, 3, 3))
-        for b, row in enumerate(np.asarray(x)[self._x_index].tolist()):
-            X, Y, Z, yaw, roll, pitch, vx, vy, vz, dyaw, droll, dpitch = row
-            cy, sy = math.cos(yaw), math.sin(yaw)
-            cr, sr = math.cos(roll), math.sin(roll)
-            cp, sp = math.cos(pitch), math.sin(pitch)
-            c0 = (cy, sy, 0.0)
-            c1 = (-sy * cr, cy * cr, sr)
-            c2 = (sy * sr, -cy * sr, cr)
-            rot[b] = [[cp * c0[i] - sp * c2[i], c1[i], sp * c0[i] + cp * c2[i]] for i in range(3)]
-            out[b] = [
-                (X, Y, Z),
-                (vx, vy, vz),
-                (droll * cy + dpitch * c1[0], droll * sy + dpitch * c1[1], dyaw + dpitch * sr),
-                c0,
-                c1,
-                (0.0, 0.0, 0.0),
-            ]
-        return out[:, 0], rot, out[:, 1], out[:, 2], out[:, 3], out[:, 4]
+        q = np.asarray(x, dtype=float)[self._x_index]  # (nb, 12): X, Y, Z, angles, rates
+        r0, c1, r2, c0, _ = chain_axes(q[:, 3], q[:, 4], q[:, 5])
+        w = chain_angular_velocity(c0, c1, q[:, 9], q[:, 10], q[:, 11])
+        rot = np.stack([np.stack(r0, 1), np.stack(c1, 1), np.stack(r2, 1)], axis=2)
+        return q[:, 0:3], rot, q[:, 6:9], np.stack(w, 1), np.stack(c0, 1), np.stack(c1, 1)
 
     def generalized_force(self, force: np.ndarray, moment: np.ndarray, c0, c1) -> np.ndarray:
         """``J^T [M; F]`` (nv,) for forces and moments (nb, 3) about the body origins."""

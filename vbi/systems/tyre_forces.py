@@ -23,6 +23,7 @@ import numpy as np
 
 from vbi.contact.fiala import fiala_forces
 from vbi.contact.radial import RadialLaw
+from vbi.contact.tyre_formulas import linear_slip, rolling_resistance, slip_angle
 from vbi.systems import tyre_kernels
 from vbi.systems.carriers import Carriers
 from vbi.systems.tyre_defects import TyreOutOfRound
@@ -226,8 +227,7 @@ class TyreForces:
         if self._n_slip:
             p = laws.fiala
             vxs, vys = vxy[:, sl]
-            speed = np.maximum(np.abs(vxs), laws.v_eps_mps)
-            alpha = np.arctan2(-vys, speed)
+            alpha, speed = slip_angle(vxs, vys, laws.v_eps_mps)
             slip[0, sl] = alpha
             fzs = fz[sl]
             if wheel_spin is not None:
@@ -240,12 +240,12 @@ class TyreForces:
                 fx, fy, mz = fiala_forces(p, fzs, kappa, alpha)
             else:
                 on = fzs > 0.0
-                fx = np.where(on, p.cx * kappa, 0.0)
-                fy = np.where(on, p.cy * alpha, 0.0)
-                mz = np.where(on, -(2.0 * p.Rt / 3.0) * p.cy * alpha, 0.0)
+                fx, fy, mz = (
+                    np.where(on, v, 0.0) for v in linear_slip(kappa, alpha, p.cx, p.cy, p.Rt)
+                )
             if wheel_spin is None and self._rolling_resistance:
                 re = self._slip_radius - np.maximum(defl[sl], 0.0)
-                fx = fx - p.Crr * fzs / re * np.tanh(vxs / laws.v_eps_mps)
+                fx = rolling_resistance(fx, fzs, re, vxs, p.Crr, laws.v_eps_mps)
             tyre[0, sl], tyre[1, sl], tyre[3, sl] = fx, fy, mz
         fx, fy, fz, mz = tyre
         # force f and moment m about the carrier origin, track basis (t, n, Z, t, n)

@@ -19,10 +19,13 @@ and tyres compiled by numba: three calls per evaluation instead of about 200 num
   loads;
 * :func:`chain_generalized_force`: ``J^T [M; F]`` of the six-joint chains.
 
-Each repeats the numpy code's operations in the same order where it can; the results agree
-with it to rounding (tests: ``tests/vbi/test_tyre_kernels.py``, 1e-10 relative at random
-states). The numpy code remains the reference and the fallback when numba is missing
-(:data:`AVAILABLE`).
+The laws themselves (polynomial radial law, FIALA and linear slip, slip angle, rolling
+resistance, the chain's rotation and angular velocity) are not written here: the kernels call
+the functions of :mod:`vbi.contact.tyre_formulas`, the very source the numpy code evaluates on
+arrays, compiled as scalar functions (:func:`~vbi.contact.tyre_formulas.with_formulas`). The
+loops here only gather, scatter and sum; the results agree with the numpy code to rounding
+(tests: ``tests/vbi/test_tyre_kernels.py``, 1e-10 relative at random states). The numpy code
+is the fallback when numba is missing (:data:`AVAILABLE`).
 
 The compiled machine code is cached beside this module (numba ``cache=True``), so only the
 first run on a machine compiles (a few seconds); later imports load it.
@@ -34,6 +37,17 @@ import importlib.util
 import math
 
 import numpy as np
+
+from vbi.contact.tyre_formulas import (
+    chain_angular_velocity,
+    chain_axes,
+    fiala_loaded,
+    linear_slip,
+    polynomial_radial,
+    rolling_resistance,
+    slip_angle,
+    with_formulas,
+)
 
 #: True when the compiled kernels can be used (numba is a dependency; without it the numpy
 #: code runs).
@@ -61,7 +75,9 @@ class _Lazy:
             return self.py_func
         from numba import njit  # lazy: numba's import time, see the class docstring
 
-        return njit(cache=True, fastmath=False, error_model="numpy")(self.py_func)
+        jit = njit(cache=False, fastmath=False, error_model="numpy")
+        fn = with_formulas(self.py_func, jit)  # the shared tyre formulas, compiled
+        return njit(cache=True, fastmath=False, error_model="numpy")(fn)
 
 
 def _jit(fn) -> _Lazy:
@@ -96,23 +112,17 @@ def chain_kinematics(x, x_index):
         j = x_index[b]
         yaw, roll, pitch = x[j[3]], x[j[4]], x[j[5]]
         dyaw, droll, dpitch = x[j[9]], x[j[10]], x[j[11]]
-        cy, sy = math.cos(yaw), math.sin(yaw)
-        cr, sr = math.cos(roll), math.sin(roll)
-        cp, sp = math.cos(pitch), math.sin(pitch)
-        a0 = (cy, sy, 0.0)
-        a1 = (-sy * cr, cy * cr, sr)
-        a2 = (sy * sr, -cy * sr, cr)
+        r0, a1, r2, a0, _ = chain_axes(yaw, roll, pitch)
+        wb = chain_angular_velocity(a0, a1, dyaw, droll, dpitch)
         for i in range(3):
-            rot[b, i, 0] = cp * a0[i] - sp * a2[i]
+            rot[b, i, 0] = r0[i]
             rot[b, i, 1] = a1[i]
-            rot[b, i, 2] = sp * a0[i] + cp * a2[i]
+            rot[b, i, 2] = r2[i]
             o[b, i] = x[j[i]]
             vo[b, i] = x[j[6 + i]]
             c0[b, i] = a0[i]
             c1[b, i] = a1[i]
-        w[b, 0] = droll * cy + dpitch * a1[0]
-        w[b, 1] = droll * sy + dpitch * a1[1]
-        w[b, 2] = dyaw + dpitch * sr
+            w[b, i] = wb[i]
     return o, rot, vo, w, c0, c1
 
 
@@ -360,20 +370,13 @@ def contact_forces(
     tyre = np.zeros((4, nt))
     inc = np.empty(nt, dtype=np.bool_)
     for i in range(nt):
-        d = dr[0, i]
-        f = (k1[i] + k2[i] * d) * d + cdamp[i] * dr[1, i]
-        if no_tension:
-            inc[i] = d > 0.0
-            f = max(f, 0.0) if d > 0.0 else 0.0
-        else:
-            inc[i] = True
-        tyre[2, i] = f
+        f, touching = polynomial_radial(dr[0, i], dr[1, i], k1[i], k2[i], cdamp[i], no_tension)
+        tyre[2, i], inc[i] = f, touching
     slip = np.zeros((2, nt))
     for j in range(slip_idx.shape[0]):
         i = slip_idx[j]
         vxs, vys = vxy[0, i], vxy[1, i]
-        speed = max(abs(vxs), v_eps)
-        alpha = math.atan2(-vys, speed)
+        alpha, speed = slip_angle(vxs, vys, v_eps)
         slip[0, i] = alpha
         fz = tyre[2, i]
         re = slip_radius[j] - max(dr[0, i], 0.0)
@@ -390,31 +393,13 @@ def contact_forces(
             fiala[5, j],
         )
         fx, fy, mz = 0.0, 0.0, 0.0
-        if slip_model == 0:
-            if fz > 0.0:
-                aa = abs(alpha)
-                tan_a = math.tan(aa) if aa < 0.5 * math.pi else math.inf
-                mu_fz = (mu0 + (mu1 - mu0) * min(1.0, math.hypot(kappa, tan_a))) * fz
-                positive = mu_fz > 0.0
-                safe = mu_fz if positive else 1.0
-                abs_k = abs(kappa)
-                safe_k = abs_k if abs_k > 0.0 else 1.0
-                if abs_k < mu_fz / (2.0 * cx):
-                    fx = cx * kappa
-                else:
-                    fx = np.sign(kappa) * (mu_fz - mu_fz * mu_fz / (4.0 * safe_k * cx))
-                h = max(1.0 - cy * tan_a / (3.0 * safe), 0.0)
-                h = h * positive
-                sgn_a = np.sign(alpha)
-                h3 = h * h * h
-                fy = mu_fz * (1.0 - h3) * sgn_a
-                mz = -2.0 * mu_fz * rt * (1.0 - h) * h3 * sgn_a
-        elif fz > 0.0:
-            fx = cx * kappa
-            fy = cy * alpha
-            mz = -(2.0 * rt / 3.0) * cy * alpha
+        if fz > 0.0:
+            if slip_model == 0:
+                fx, fy, mz = fiala_loaded(fz, kappa, alpha, cx, cy, mu0, mu1, rt)
+            else:
+                fx, fy, mz = linear_slip(kappa, alpha, cx, cy, rt)
         if rolling and not has_spin:
-            fx = fx - crr * fz / re * math.tanh(vxs / v_eps)
+            fx = rolling_resistance(fx, fz, re, vxs, crr, v_eps)
         tyre[0, i], tyre[1, i], tyre[3, i] = fx, fy, mz
     force_world = np.empty((3, nt))
     deck_loads = np.empty((3, nt))

@@ -191,8 +191,8 @@ def test_validate_and_run_refuse_the_same_scenarios_before_any_build(tmp_path, m
                 "vehicle": {"kind": "sprung_mass", "speed_kmh": 90.0},
                 "sensors": {"gain": {"bridge_span1_midspan_acceleration": 2.0}},
             },
-            r"sensors.gain.bridge_span1_midspan_acceleration: unknown column.*similar "
-            r"columns: bridge_span1_midspan_acceleration_mps2",
+            r"sensors.gain.bridge_span1_midspan_acceleration: unknown column.*did you "
+            r"mean 'bridge_span1_midspan_acceleration_mps2'",
         ),
     }
     for name, (table, message) in cases.items():

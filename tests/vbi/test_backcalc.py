@@ -25,10 +25,10 @@ from vbi.backcalc_scenario import bogie_from_scenario
 from vbi.cli import main
 from vbi.config import from_table
 from vbi.file_checks import check_profile_csv
+from vbi.frequency.bands import welch_band_rms
 from vbi.frequency.linear_system import rigid_track_model, state_space
 from vbi.kinds import get_kind
 from vbi.scenario import load_scenario
-from vbi.signals import band_rms
 from vbi.simulate import simulate
 from vbi.track.backcalc import (
     BackcalcResult,
@@ -140,7 +140,9 @@ def _reference(profile: Profile, data: pd.DataFrame, res: BackcalcResult, start_
 
 def _compare(a: np.ndarray, b: np.ndarray, rate_hz: float) -> tuple[float, np.ndarray]:
     """Correlation of ``a`` with ``b`` and their band levels' ratio [dB] (Welch, 8 s)."""
-    db = 20 * np.log10(band_rms(a, rate_hz, BANDS, 8.0) / band_rms(b, rate_hz, BANDS, 8.0))
+    db = 20 * np.log10(
+        welch_band_rms(a, rate_hz, BANDS, 8.0) / welch_band_rms(b, rate_hz, BANDS, 8.0)
+    )
     return float(np.corrcoef(a, b)[0, 1]), db
 
 
@@ -411,9 +413,12 @@ def _bad_records(tmp_path: Path) -> dict[str, tuple[Path, str]]:
     return {
         "nan": (
             _write(tmp_path / "nan.csv", nan),
-            f"line 41, column {FLOOR_COL!r}: 'nan' is not a finite number",
+            f"nan.csv:41:25: {FLOOR_COL} = 'nan' is not a finite number",
         ),
-        "non_monotonic": (_write(tmp_path / "back.csv", back), "line 32, column 'time_s'"),
+        "non_monotonic": (
+            _write(tmp_path / "back.csv", back),
+            "back.csv:32:1: time_s = 0.29 s after 0.3 s on line 31",
+        ),
         "too_short": (
             _write(tmp_path / "short.csv", _good_rows(600)),
             "lasts 5.99 s (600 samples); at least 10 s",
@@ -425,7 +430,7 @@ def _bad_records(tmp_path: Path) -> dict[str, tuple[Path, str]]:
         ),
         "missing_column": (
             _write(tmp_path / "miss.csv", missing),
-            f"line 1: no column {FLOOR_COL!r}",
+            f"miss.csv:1: no column {FLOOR_COL!r}",
         ),
         "empty": (_write(tmp_path / "empty.csv", [""]), "the file is empty"),
         "absent": (tmp_path / "nope.csv", "does not exist"),

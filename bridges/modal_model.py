@@ -365,6 +365,14 @@ class ModalModel:
         How the rail and sleepers spread a contact force onto the deck
         (:mod:`vbi.track.load_spread`); ``None``: point loads. The contacts load the deck and
         see it through :attr:`contact_vertical`; sensors stay at their points.
+    contact_shapes : ModeShapes or None
+        The running surface's own vertical shapes where it is not the deck (a track on elastic
+        layers, :mod:`bridges.slab_track`: the rail), the shapes the contacts see and load
+        (:attr:`contact_vertical`); ``None``: the deck (:attr:`vertical`).
+    sensor_layers : dict[str, ModeShapes]
+        Sensors that read another layer than the deck (a rail or a slab, :mod:`bridges.
+        slab_track`): sensor name -> the shapes it reads (:meth:`sensor_rows`); the others
+        read :attr:`vertical`.
     """
 
     frequencies_hz: np.ndarray
@@ -382,6 +390,20 @@ class ModalModel:
     strain_fibres_m: dict[str, float] = field(default_factory=dict)
     static_correction: bool = False
     load_spread: LoadSpread | None = None
+    contact_shapes: ModeShapes | None = None
+    sensor_layers: dict = field(default_factory=dict)
+
+    def sensor_rows(self, names: list[str]) -> np.ndarray:
+        """Vertical shape rows (len(names), n_modes) [m per unit q] of the named sensors, each
+        from its layer (:attr:`sensor_layers`, else :attr:`vertical`)."""
+        out = np.zeros((len(names), self.n_modes))
+        groups: dict[int, list[int]] = {}
+        for i, k in enumerate(names):
+            groups.setdefault(id(self.sensor_layers.get(k, self.vertical)), []).append(i)
+        for rows in groups.values():
+            shapes = self.sensor_layers.get(names[rows[0]], self.vertical)
+            out[rows] = shapes.evaluate(np.array([self.sensors_m[names[i]] for i in rows]))[0]
+        return out
 
     @property
     def n_modes(self) -> int:
@@ -393,6 +415,10 @@ class ModalModel:
         sees): :attr:`vertical` for point loads, else ``sum_j w_j vertical(s + d_j)``
         (:attr:`load_spread`, by :func:`spread_shapes`, once per model)."""
         spread = self.load_spread
+        if self.contact_shapes is not None:
+            if spread is not None:
+                raise ValueError("a load spread on a model with its own contact shapes")
+            return self.contact_shapes
         if spread is None:
             return self.vertical
         cached = self.__dict__.get("_contact_vertical")
@@ -427,7 +453,11 @@ class ModalModel:
             vertical=_truncate_shapes(self.vertical, n_modes),
             lateral=None if self.lateral is None else _truncate_shapes(self.lateral, n_modes),
             torsion=None if self.torsion is None else _truncate_shapes(self.torsion, n_modes),
+            contact_shapes=None
+            if self.contact_shapes is None
+            else _truncate_shapes(self.contact_shapes, n_modes),
             sensors_m=dict(self.sensors_m),
+            sensor_layers={k: _truncate_shapes(v, n_modes) for k, v in self.sensor_layers.items()},
             descriptions=tuple(self.descriptions[:n_modes]),
         )
 

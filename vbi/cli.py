@@ -151,6 +151,7 @@ def _cmd_examples(args: argparse.Namespace) -> int:
 
 def _cmd_keys(args: argparse.Namespace) -> int:
     # lazy: the subcommands import drake and the package on demand (fast --help, psd)
+    from bridges.slab_track import SlabTrackParameters
     from vbi import kinds
     from vbi.config import table_doc
     from vbi.scenario import TABLES
@@ -162,6 +163,7 @@ def _cmd_keys(args: argparse.Namespace) -> int:
     tables = dict(TABLES)
     for name in kinds.kind_names():
         tables[f"vehicle.parameters  (kind = {name!r})"] = kinds.get_kind(name).parameters
+    tables["track.slab  (track.kind = 'slab_on_elastic_layers')"] = SlabTrackParameters
     for name, cls in tables.items():
         if not table_doc(cls):
             continue

@@ -129,7 +129,7 @@ def build_coupled_model(
     kind = kinds.get_kind(v_cfg.kind)
     params = from_table(kind.parameters, v_cfg.parameters, "vehicle.parameters")
     prepared = kind.prepare(params, v_cfg)
-    modal = build_modal_model(scenario.bridge, scenario.base_dir).with_load_spread(
+    modal = build_modal_model(scenario.bridge, scenario.base_dir, scenario.track).with_load_spread(
         load_spread(scenario.track.load_spread_kernel, scenario.track.load_spread_m)
     )
     reach = kind.reach(prepared)

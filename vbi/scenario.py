@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from bridges.library import bridge_names, get_bridge, is_straddle
+from bridges.slab_track import SlabTrack, SlabTrackParameters
 from vbi import kinds
 from vbi.config import ScenarioError, choice, from_table, non_negative, positive, value
 from vbi.file_checks import check_modal_table
@@ -308,6 +309,19 @@ class TrackConfig:
         "'en1991_sleepers'; 0: point loads",
         0.0,
     )
+    kind: str = choice(
+        "the track between the wheels and the bridge: 'none' (the wheels on the deck) or "
+        "'slab_on_elastic_layers' (seed 004's rail on fastenings on a slab on CA mortar, on "
+        "simply supported girders and an embankment each side, reduced to its modes; "
+        "parameters in [track.slab], bridge.kind = 'simply_supported')",
+        ("none", "slab_on_elastic_layers"),
+        "none",
+    )
+    slab: dict[str, Any] = value(
+        "parameters of track.kind = 'slab_on_elastic_layers' (bridges.slab_track."
+        "SlabTrackParameters; `vbi keys` lists them under [track.slab])",
+        {},
+    )
     load_spread_kernel: str = choice(
         "the load spread: 'winkler' (rail on an elastic foundation, Hetenyi 1946) or "
         "'en1991_sleepers' (EN 1991-2 6.3.6.1: 1/4, 1/2, 1/4 on three sleepers)",
@@ -481,6 +495,7 @@ def validate(scenario: Scenario) -> None:
         raise
     except ValueError as exc:
         raise ScenarioError(f"vehicle.parameters ({v.kind}): {exc}") from None
+    _check_track(scenario, kind, prepared)
     if kind.needs_alignment and scenario.track.segments:
         alignment_from_tables(
             scenario.track.segments,
@@ -675,3 +690,62 @@ def _check_kind_keys(scenario: Scenario, kind) -> None:
                 f"{what} does not apply to vehicle.kind = {scenario.vehicle.kind!r}: it is read "
                 f"by vehicle.kind in {sorted(readers[key])}; remove it"
             )
+
+
+def track_parameters(track: TrackConfig) -> SlabTrackParameters:
+    """The ``[track.slab]`` table as :class:`~bridges.slab_track.SlabTrackParameters`."""
+    return from_table(SlabTrackParameters, track.slab, "track.slab")
+
+
+def _check_track(scenario: Scenario, kind, prepared) -> None:
+    """``track.kind = 'slab_on_elastic_layers'``: its table, the bridge and vehicle it takes,
+    the mesh (fastening bays, size) and the wheels on the rail, before anything is built."""
+    t, b, v = scenario.track, scenario.bridge, scenario.vehicle
+    if t.kind == "none":
+        if t.slab:
+            raise ScenarioError(
+                "[track.slab] applies to track.kind = 'slab_on_elastic_layers' (got 'none')"
+            )
+        return
+    p = track_parameters(t)
+    for bad, what in (
+        (b.kind != "simply_supported", f"bridge.kind = {b.kind!r} (allowed 'simply_supported')"),
+        (kind.multibody, f"vehicle.kind = {v.kind!r} (a multibody vehicle; allowed the linear "
+                         "kinds and moving_force)"),
+        (t.load_spread_m > 0, f"track.load_spread_m = {t.load_spread_m} (the rail spreads the "
+                              "loads itself; allowed 0)"),
+        (b.static_correction or bool(b.strain_fibre_m), "bridge.static_correction or "
+                                                        "bridge.strain_fibre_m"),
+    ):  # fmt: skip
+        if bad:
+            raise ScenarioError(f"track.kind = {t.kind!r} does not take {what}")
+    track = SlabTrack.build(
+        p,
+        spans_m=b.spans_m,
+        girder_flexural_rigidity_Nm2=b.youngs_modulus_Pa * b.second_moment_m4,
+        girder_mass_per_length_kg_per_m=b.mass_per_length_kg_per_m,
+    )
+    if p.n_modes > track.n_dofs:
+        raise ScenarioError(
+            f"track.slab.n_modes = {p.n_modes} is out of range: the track's mesh has "
+            f"{track.n_dofs} DOFs (allowed 1..{track.n_dofs})"
+        )
+    reach = kind.reach(prepared)
+    rail = (-p.embankment_m, sum(b.spans_m) + p.embankment_m)
+    first = v.start_m - reach.last_contact_m if v.direction == 1 else v.start_m
+    if v.direction != 1 or first < rail[0]:
+        raise ScenarioError(
+            f"vehicle.start_m = {v.start_m}: the contacts reach back to s = {first:g} m, off "
+            f"the rail, which starts at {rail[0]:g} m (track.slab.embankment_m = "
+            f"{p.embankment_m}); allowed vehicle.direction = 1 and vehicle.start_m >= "
+            f"{rail[0] + reach.last_contact_m:g}"
+        )
+    end = sum(b.spans_m) + reach.last_contact_m
+    if scenario.simulation.duration_s is not None:
+        end = v.start_m + v.speed_mps * scenario.simulation.duration_s
+    if end > rail[1]:
+        raise ScenarioError(
+            f"the leading contact runs to s = {end:g} m, beyond the rail's end at {rail[1]:g} m: "
+            f"lengthen track.slab.embankment_m = {p.embankment_m} or shorten "
+            "simulation.duration_s"
+        )

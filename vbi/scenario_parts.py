@@ -18,6 +18,7 @@ from bridges.modal_model import (
     simply_supported_beam,
 )
 from bridges.reduction import reduce_line
+from bridges.slab_track import slab_track_modes
 from bridges.span_line import (
     SpanLine,
     default_elements_per_span,
@@ -26,15 +27,28 @@ from bridges.span_line import (
 )
 from bridges.straddle_beam import straddle_modal_model
 from vbi.config import ScenarioError
-from vbi.scenario import BridgeConfig, IrregularityConfig, Scenario
+from vbi.scenario import BridgeConfig, IrregularityConfig, Scenario, TrackConfig, track_parameters
 from vbi.track import irregularity as irr
 from vbi.track.geometry import Alignment, Straight
 from vbi.track.segment_tables import alignment_from_tables
 
 
-def build_modal_model(cfg: BridgeConfig, base_dir: str | Path = ".") -> ModalModel:
+def build_modal_model(
+    cfg: BridgeConfig, base_dir: str | Path = ".", track: TrackConfig | None = None
+) -> ModalModel:
     """The bridge's :class:`ModalModel` from its scenario table (stiffness and mass factors and
-    damping applied: Rayleigh damping follows the scaled frequencies)."""
+    damping applied: Rayleigh damping follows the scaled frequencies); with ``track.kind =
+    'slab_on_elastic_layers'`` the modes of the track on the bridge's girders
+    (:func:`bridges.slab_track.slab_track_modes`, the girders' damping ``bridge.damping_ratio``)."""
+    if track is not None and track.kind == "slab_on_elastic_layers":
+        model = slab_track_modes(
+            track_parameters(track),
+            spans_m=cfg.spans_m,
+            girder_flexural_rigidity_Nm2=cfg.youngs_modulus_Pa * cfg.second_moment_m4,
+            girder_mass_per_length_kg_per_m=cfg.mass_per_length_kg_per_m,
+            girder_damping_ratio=cfg.damping_ratio,
+        ).modal
+        return model.with_sensors(cfg.sensors_m) if cfg.sensors_m else model
     if cfg.kind == "simply_supported":
         model = simply_supported_beam(
             spans_m=cfg.spans_m,

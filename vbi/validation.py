@@ -507,7 +507,7 @@ def _analytic_modal(scenario: Scenario, needed: bool) -> ModalModel | None:
     when ``needed``; ``None`` otherwise and for a library line."""
     kind = scenario.bridge.kind
     if kind in ("simply_supported", "modal_table") or (kind == "span_line" and needed):
-        return build_modal_model(scenario.bridge, scenario.base_dir)
+        return build_modal_model(scenario.bridge, scenario.base_dir, scenario.track)
     return None
 
 

@@ -76,7 +76,7 @@ class BridgeSensors:
         n = model.n_modes
         s_sens = np.array([model.sensors_m[k] for k in self.names], dtype=float)
         s_fib = np.array([model.sensors_m[k] for k in self.strain_names], dtype=float)
-        self.phi = model.vertical.evaluate(s_sens)[0] if s_sens.size else np.zeros((0, n))
+        self.phi = model.sensor_rows(self.names)
         self.psi = model.vertical.curvature(s_fib) if s_fib.size else np.zeros((0, n))
         self.flexural_rigidity_Nm2 = model.flexural_rigidity_Nm2
         self.static_correction = bool(static_correction)

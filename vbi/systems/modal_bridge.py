@@ -115,7 +115,7 @@ class ModalBridge(LeafSystem):
         self._stiff = omega**2
         self._damp = 2.0 * model.damping_ratios * omega
         s_sens = np.array([model.sensors_m[k] for k in self.sensor_names], dtype=float)
-        self._phi_sensor = model.vertical.evaluate(s_sens)[0] if s_sens.size else np.zeros((0, n))
+        self._phi_sensor = model.sensor_rows(self.sensor_names)
         self._vertical_shapes = VerticalShapes(model)
 
         self.DeclareContinuousState(n, n, 0)

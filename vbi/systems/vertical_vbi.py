@@ -132,8 +132,7 @@ class VerticalVbi(LeafSystem):
         self.shapes = VerticalShapes(modal)
         self._force = force_function(law)
         self._vertical = self._profile_lookup(profile)
-        s_sens = np.array([modal.sensors_m[k] for k in self.sensor_names], dtype=float)
-        self._phi_sensor = modal.vertical.evaluate(s_sens)[0] if s_sens.size else np.zeros((0, nm))
+        self._phi_sensor = modal.sensor_rows(self.sensor_names)
 
         self._track_memo: dict = {}
         self._vehicle_springs = bool(np.any(self._minv_kc))

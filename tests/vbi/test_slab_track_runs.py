@@ -1,0 +1,117 @@
+"""The 10-DOF car of seed 004 on the slab track (track.kind = 'slab_on_elastic_layers'):
+static equilibrium, rail-mode convergence, bad input."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import scipy.sparse.linalg as spla
+
+from bridges.slab_track import slab_track_modes
+from vbi.config import ScenarioError
+from vbi.diagram import build_coupled_model
+from vbi.scenario import load_scenario, track_parameters
+from vbi.simulate import simulate, static_equilibrium
+from vehicles.linear_models import RailwayCarParameters
+
+EXAMPLE = Path(__file__).resolve().parents[2] / "vbi" / "examples" / "railway_car_seed004_track.toml"
+
+
+@pytest.fixture(scope="module")
+def scenario():
+    return load_scenario(EXAMPLE)
+
+
+def test_car_on_the_track_carries_its_axle_load_shares(scenario):
+    sc = scenario.replace(**{"vehicle.start_m": 25.0})  # the car on the bridge
+    model = build_coupled_model(sc)
+    ctx = model.diagram.CreateDefaultContext()
+    static_equilibrium(model, ctx)
+    sub = model.contact.GetMyContextFromRoot(ctx)
+    forces = model.contact.wheel_forces_port.Eval(sub)
+    p = RailwayCarParameters()
+    # symmetric car (L1 = L2), statically determinate on its two bogies and four wheelsets:
+    # each wheel carries (m_body / 4 + m_bogie / 2 + m_w) g whatever the track's stiffness
+    share = 9.81 * (p.body_mass_kg / 4 + p.bogie_mass_kg / 2 + p.wheelset_mass_kg)
+    np.testing.assert_allclose(forces, share, rtol=1e-12)  # measured 4e-16 (2026-12-23)
+    # the rail under the wheels: the modal static deflection against the full FE track under
+    # the four loads (400 of its 1136 modes kept)
+    deck = model.contact.deck_kinematics_port.Eval(sub)[:4]
+    b = sc.bridge
+    modes = slab_track_modes(
+        track_parameters(sc.track),
+        spans_m=b.spans_m,
+        girder_flexural_rigidity_Nm2=b.youngs_modulus_Pa * b.second_moment_m4,
+        girder_mass_per_length_kg_per_m=b.mass_per_length_kg_per_m,
+    )
+    track = modes.track
+    s = 25.0 - _offsets()
+    f = sum(track.load_vector(si, -share) for si in s)
+    u = spla.spsolve(track.stiffness.tocsc(), f)
+    w_full = _rail_at(track, u, s)
+    # measured 8.6e-4 relative (the truncated modes' static tail, cf. tests/bridges); 3x
+    np.testing.assert_allclose(deck, w_full, rtol=2.6e-3)
+
+
+def _offsets() -> np.ndarray:
+    """Contact distances behind the front wheelset [m] (seed 004 Table 1 geometry)."""
+    p = RailwayCarParameters()
+    lt, ll = p.half_axle_base_m, p.half_bogie_distance_m
+    return np.array([0.0, 2 * lt, 2 * ll, 2 * ll + 2 * lt])
+
+
+def _rail_at(track, u: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Rail deflection [m] at ``s`` of the FE solution ``u`` (its Hermite interpolation)."""
+    return track.tabulate(u[:, None], "rail").evaluate(s)[0][:, 0]
+
+
+@pytest.mark.slow
+def test_wheel_rail_force_and_rail_acceleration_converge_in_the_track_modes(scenario):
+    # ~40 s: three runs of the example (0.6 s at 300 km/h, exponential RK4 at 0.1 ms)
+    runs = {}
+    for n in (200, 400, 800):
+        sc = scenario.replace(**{"track.slab": {"embankment_m": 20.25, "n_modes": n}})
+        d = simulate(scenario=sc).data
+        runs[n] = (
+            d["contact_wheelset1_force_N"].to_numpy(),
+            d["bridge_rail_span1_midspan_acceleration_mps2"].to_numpy(),
+        )
+    # largest difference over the run between N and 2N modes; order log2(e(200) / e(400))
+    orders = []
+    for k in range(2):
+        e1 = np.max(np.abs(runs[200][k] - runs[400][k]))
+        e2 = np.max(np.abs(runs[400][k] - runs[800][k]))
+        orders.append(np.log2(e1 / e2))
+    # measured (2026-12-23): force 902 N then 175 N (0.26 % of the 66.7 kN wheel load), order
+    # 2.37, near the N^-3 of the static tail under the wheel (tests/bridges/test_slab_track);
+    # rail acceleration at mid-span 14.9 then 6.0 m/s^2, order 1.31: the wheel passing over
+    # the sensor gives a ~ v^2 w'', whose tail sums k^2 / (EI k^4), N^-1
+    assert orders[0] == pytest.approx(2.37, abs=0.6)
+    assert orders[1] == pytest.approx(1.31, abs=0.45)
+    assert np.max(np.abs(runs[400][0] - runs[800][0])) < 525.0
+
+
+@pytest.mark.parametrize(
+    "changes, match",
+    [
+        ({"track.slab": {"embankment_m": 60.0}}, r"track\.slab\.fastener_spacing_m = 0\.625 does "
+         r"not divide the rail: .*embankment_m = 59\.9375, 60\.25\)"),
+        ({"track.slab": {"embankment_m": 600.25}}, r"track\.slab\.embankment_m = 600\.25 .* "
+         r"longer than the mesh allows"),
+        ({"track.slab": {"n_modes": 5000}}, r"track\.slab\.n_modes = 5000 is out of range"),
+        ({"track.slab": {"fastener_stiffness_N_per_m": -1.0}},
+         r"track\.slab\.fastener_stiffness_N_per_m = -1\.0 is out of range"),
+        ({"track.slab": {"pad_stiffness": 1.0}}, r"track\.slab\.pad_stiffness: unknown key"),
+        ({"vehicle.start_m": -5.0}, r"vehicle\.start_m = -5\.0: the contacts reach back to "
+         r"s = -23\.75 m, off the rail"),
+        ({"simulation.duration_s": 1.0}, r"beyond the rail's end at 52\.25 m"),
+        ({"bridge.kind": "span_line"}, r"does not take bridge\.kind = 'span_line'"),
+        ({"track.load_spread_m": 0.6}, r"does not take track\.load_spread_m = 0\.6"),
+        ({"track.kind": "none"}, r"\[track\.slab\] applies to track\.kind"),
+    ],
+    ids=["bays", "too_long", "modes", "negative", "unknown", "start", "end", "bridge", "spread",
+         "no_kind"],
+)  # fmt: skip
+def test_bad_track_input_is_named_before_anything_is_built(scenario, changes, match):
+    with pytest.raises(ScenarioError, match=match):
+        scenario.replace(**changes)

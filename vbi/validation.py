@@ -582,13 +582,14 @@ def _check_stability(scenario: Scenario, steps: int, model: ModalModel | None) -
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if mid > 0 and ok(mid) else (lo, mid)
     keep = int(np.flatnonzero(total > math.log(MAX_GROWTH))[0])
+    modes_key = "track.slab.n_modes" if scenario.track.kind != "none" else "bridge.n_modes"
     raise ScenarioError(
         f"simulation.integrator = {sim.integrator!r} at the fixed simulation.time_step_s = "
         f"{sim.time_step_s:g} s is unstable for bridge mode {k + 1} ({model.descriptions[k]}; "
         f"{f:.4g} Hz, 2 pi f dt = {2 * math.pi * f * sim.time_step_s:.3g}): its amplitude would "
         f"grow {growth[k]:.4g} times per step, {math.exp(min(total[k], 700.0)):.3g} times over "
         f"the run's {steps} steps (allowed: {MAX_GROWTH:g}). Take simulation.time_step_s <= "
-        f"{lo:.3g} s, keep bridge.n_modes <= {keep} (the modes this step carries), or use an "
+        f"{lo:.3g} s, keep {modes_key} <= {keep} (the modes this step carries), or use an "
         "implicit integrator (radau3; exponential_rk4 for a linear vehicle)"
     )
 

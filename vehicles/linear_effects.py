@@ -85,6 +85,13 @@ class LinearEffectParameters:
         "positive, one per body DOF among body_z / body_pitch]}; {} for a rigid body",
         {},
     )
+    cars: list[dict[str, Any]] = value(
+        "a train of cars of this kind (vehicles.linear_train): one table per car, "
+        "{front_m = distance of its front reference point (front axle) behind the train's "
+        "front [m], 0 for the first; any key of these parameters that differs for this car}; "
+        "logged per car (contact_car2_wheelset1_force_N); [] for one vehicle",
+        [],
+    )
 
 
 @dataclass(frozen=True)

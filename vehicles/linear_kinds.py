@@ -34,6 +34,7 @@ from vbi.track.contact_profile import contact_profile
 from vehicles.coach_seed002 import CoachParameters, coach_seed002_vertical
 from vehicles.linear_effects import LinearEffectParameters, apply_linear_effects
 from vehicles.linear_models import LINEAR_VEHICLES
+from vehicles.linear_train import prepare_train
 
 #: the load spread by the rail and sleepers (vbi.track.load_spread), read by every vertical kind
 SPREAD_KEYS = frozenset({"track.load_spread_m", "track.load_spread_kernel"})
@@ -437,6 +438,16 @@ def with_sensors(model: LinearVehicleModel, params) -> LinearVehicleModel:
         raise ScenarioError(str(exc)) from None
 
 
+def _prepare_linear(params, make: Callable[..., LinearVehicleModel]) -> LinearVehicleModel:
+    """One vehicle of a linear kind, or the train of ``params.cars``
+    (:mod:`vehicles.linear_train`), each car with its sensors and effect keys."""
+
+    def car(p) -> LinearVehicleModel:
+        return apply_linear_effects(with_sensors(make(p), p), p)
+
+    return prepare_train(params, car) if getattr(params, "cars", None) else car(params)
+
+
 def linear_kind(
     name: str, description: str, parameters: type, make: Callable[..., LinearVehicleModel]
 ) -> VehicleKind:
@@ -448,9 +459,7 @@ def linear_kind(
         description=description,
         parameters=parameters,
         # sensors first: a flexible body adds its bending entry to every sensor row
-        prepare=lambda params, vehicle: apply_linear_effects(
-            with_sensors(make(params), params), params
-        ),
+        prepare=lambda params, vehicle: _prepare_linear(params, make),
         build=_build_linear,
         reach=_linear_reach,
         summary=_linear_summary,

@@ -62,6 +62,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
             "vbi.motion",
             "vbi.equilibrium",
             "vbi.exponential",
+            "vbi.newmark_vbi",
             "vbi.sensors_3d",
             "vehicles.*",
             # frequency responses of LinearVehicleModel (numpy; no Diagram)

@@ -53,10 +53,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from vbi.contact.radial import force_function
+from vbi.newmark_vbi import NewmarkStepper
 from vbi.systems.vertical_vbi import VerticalVbi
 
-#: the integrators of this module, by their ``simulation.integrator`` name
-EXPONENTIAL_INTEGRATORS = ("exponential_rk4",)
+#: the integrators that step the fused system themselves (:func:`run_exponential`), by their
+#: ``simulation.integrator`` name: this module's and Newmark's (:mod:`vbi.newmark_vbi`)
+EXPONENTIAL_INTEGRATORS = ("exponential_rk4", "newmark")
 
 #: steps per block of precomputed mode shapes and irregularities
 BLOCK_STEPS = 256
@@ -325,7 +327,8 @@ def run_exponential(
     system = model.bridge
     if not isinstance(system, VerticalVbi):
         raise ValueError(
-            f"simulation.integrator = 'exponential_rk4' integrates a linear vehicle on a "
+            f"simulation.integrator = {model.scenario.simulation.integrator!r} integrates a "
+            f"linear vehicle on a "
             f"vertical bridge (vehicle.kind = 'linear', 'sprung_mass', ...); this model's "
             f"vehicle is {type(model.vehicle).__name__}: use a Drake integrator"
         )
@@ -336,7 +339,10 @@ def run_exponential(
     n_samples = int(np.floor((duration_s - t0) / period + 1e-9))
     sub = system.GetMyMutableContextFromRoot(context)
     v = system.speed(sub)
+    sim = model.scenario.simulation
     stepper = ExponentialStepper(system, v)
+    if sim.integrator == "newmark":
+        stepper = NewmarkStepper(stepper, gamma=sim.newmark_gamma, beta=sim.newmark_beta)
     x0 = sub.get_continuous_state_vector().CopyToVector()
     states = stepper.advance(t0, x0, n_samples, per_sample, h, on_sample)
     times = t0 + np.arange(n_samples + 1) * period
@@ -354,4 +360,5 @@ def run_exponential(
     context.SetTime(float(times[-1]))
     sub.get_mutable_continuous_state_vector().SetFromVector(states[-1])
     steps = n_samples * per_sample
-    return ExponentialRun(logs, steps, ExponentialStepper.stages * steps, h)
+    evaluations = getattr(stepper, "evaluations", stepper.stages * steps)
+    return ExponentialRun(logs, steps, evaluations, h)

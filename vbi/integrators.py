@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from vbi.config import ScenarioError
+
 INTEGRATORS = (
     "runge_kutta2",
     "runge_kutta3",
@@ -23,12 +25,15 @@ INTEGRATORS = (
     "radau3",
     "velocity_implicit_euler",
     "exponential_rk4",
+    "newmark",
 )
 
 #: Order of accuracy of each integrator in fixed-step mode (``exponential_rk4``:
-#: :mod:`vbi.exponential`, linear vehicles only).
+#: :mod:`vbi.exponential`, ``newmark``: :mod:`vbi.newmark_vbi` with average acceleration;
+#: linear vehicles only).
 INTEGRATOR_ORDER = {
     "exponential_rk4": 4,
+    "newmark": 2,
     "explicit_euler": 1,
     "semi_explicit_euler": 1,
     "runge_kutta2": 2,
@@ -117,3 +122,20 @@ def step_amplification(
         a[..., 1, 1] = 1.0 - 2.0 * z * w * h
         return np.abs(np.linalg.eigvals(a)).max(axis=-1)
     return None
+
+
+def check_newmark(gamma: float, beta: float) -> None:
+    """Raise :class:`ScenarioError` unless Newmark's ``gamma``, ``beta`` are unconditionally
+    stable: ``gamma >= 1/2`` and ``beta >= (gamma + 1/2)^2 / 4`` (Chopra 2012, sec. 5.5)."""
+    if gamma < 0.5:
+        raise ScenarioError(
+            f"simulation.newmark_gamma = {gamma!r} is out of range: allowed >= 0.5 (below it "
+            "Newmark's method amplifies the response: negative numerical damping)"
+        )
+    bound = (gamma + 0.5) ** 2 / 4.0
+    if beta < bound - 1e-15:
+        raise ScenarioError(
+            f"simulation.newmark_beta = {beta!r} is outside the stable range: allowed >= "
+            f"(gamma + 1/2)^2 / 4 = {bound:g} for simulation.newmark_gamma = {gamma:g} "
+            "(unconditional stability; the track's modes reach kHz)"
+        )

@@ -22,7 +22,7 @@ from bridges.slab_track import SlabTrack, SlabTrackParameters
 from vbi import kinds
 from vbi.config import ScenarioError, choice, from_table, non_negative, positive, value
 from vbi.file_checks import check_modal_table
-from vbi.integrators import INTEGRATORS
+from vbi.integrators import INTEGRATORS, check_newmark
 from vbi.sensor_effects import SensorsConfig
 from vbi.track.contact_profile import parse_wheel_defects
 from vbi.track.irregularity import psd_names
@@ -52,6 +52,15 @@ class SimulationConfig:
         False,
     )
     divergence_limit: float = positive("any |state| above this stops the run as diverged", 1e6)
+    newmark_gamma: float = value(
+        "Newmark's gamma for integrator = 'newmark' (seed 004 eq 35; 0.5 average acceleration)",
+        0.5,
+    )
+    newmark_beta: float = value(
+        "Newmark's beta for integrator = 'newmark' (seed 004 eq 34; 0.25 average acceleration; "
+        "at least (gamma + 1/2)^2 / 4, unconditionally stable)",
+        0.25,
+    )
 
 
 @dataclass(frozen=True)
@@ -496,6 +505,8 @@ def validate(scenario: Scenario) -> None:
     except ValueError as exc:
         raise ScenarioError(f"vehicle.parameters ({v.kind}): {exc}") from None
     _check_track(scenario, kind, prepared)
+    if scenario.simulation.integrator == "newmark":
+        check_newmark(scenario.simulation.newmark_gamma, scenario.simulation.newmark_beta)
     if kind.needs_alignment and scenario.track.segments:
         alignment_from_tables(
             scenario.track.segments,

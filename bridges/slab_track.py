@@ -66,10 +66,22 @@ from bridges.modal_model import (
 )
 from vbi.config import ScenarioError, positive, value
 
-__all__ = ["MAX_DOFS", "SlabTrack", "SlabTrackModes", "SlabTrackParameters", "slab_track_modes"]
+__all__ = [
+    "MAX_DOFS",
+    "RAIL_END_MARGIN_M",
+    "SlabTrack",
+    "SlabTrackModes",
+    "SlabTrackParameters",
+    "slab_track_modes",
+]
 
 #: Largest FE model reduced (dense generalized eigen-solution: about 2 min at this size)
 MAX_DOFS = 6000
+
+#: Closest approach [m] of a wheel to the rail's free ends: their influence decays as
+#: ``exp(-beta x)``, to 0.3 % for the rail (beta = 1.15 /m) and 7 % for the slab (0.53 /m)
+#: at 5 m (seed 004 Table 2)
+RAIL_END_MARGIN_M = 5.0
 
 #: Half-distance [m] of the two grid points tabulating an interior support (the girder slope's
 #: kink there), as :data:`bridges.span_line.EPS_M`
@@ -127,7 +139,7 @@ class SlabTrackParameters:
         "length of track on the embankment before and after the bridge [m] (slab on the "
         "mortar on rigid ground); the rail's whole length 2 embankment_m + bridge length must "
         "be a whole number of fastening bays",
-        20.25,
+        24.0,
         ge=0.0,
     )
     elements_per_bay: int = positive("beam elements per fastening bay (rail, slab, girder)", 2)

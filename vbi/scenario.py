@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from bridges.library import bridge_names, get_bridge, is_straddle
-from bridges.slab_track import SlabTrack, SlabTrackParameters
+from bridges.slab_track import RAIL_END_MARGIN_M, SlabTrack, SlabTrackParameters
 from vbi import kinds
 from vbi.config import ScenarioError, choice, from_table, non_negative, positive, value
 from vbi.file_checks import check_modal_table
@@ -742,13 +742,15 @@ def _check_track(scenario: Scenario, kind, prepared) -> None:
             f"{track.n_dofs} DOFs (allowed 1..{track.n_dofs})"
         )
     reach = kind.reach(prepared)
-    rail = (-p.embankment_m, sum(b.spans_m) + p.embankment_m)
+    margin = RAIL_END_MARGIN_M  # the wheels this far from the rail's free ends at least
+    rail = (-p.embankment_m + margin, sum(b.spans_m) + p.embankment_m - margin)
     first = v.start_m - reach.last_contact_m if v.direction == 1 else v.start_m
     if v.direction != 1 or first < rail[0]:
         raise ScenarioError(
-            f"vehicle.start_m = {v.start_m}: the contacts reach back to s = {first:g} m, off "
-            f"the rail, which starts at {rail[0]:g} m (track.slab.embankment_m = "
-            f"{p.embankment_m}); allowed vehicle.direction = 1 and vehicle.start_m >= "
+            f"vehicle.start_m = {v.start_m}: the contacts reach back to s = {first:g} m, closer "
+            f"than {margin:g} m to the rail's start at {-p.embankment_m:g} m (or off it; "
+            f"track.slab.embankment_m = {p.embankment_m}); allowed vehicle.direction = 1 and "
+            "vehicle.start_m >= "
             f"{rail[0] + reach.last_contact_m:g}"
         )
     end = sum(b.spans_m) + reach.last_contact_m
@@ -756,7 +758,8 @@ def _check_track(scenario: Scenario, kind, prepared) -> None:
         end = v.start_m + v.speed_mps * scenario.simulation.duration_s
     if end > rail[1]:
         raise ScenarioError(
-            f"the leading contact runs to s = {end:g} m, beyond the rail's end at {rail[1]:g} m: "
+            f"the leading contact runs to s = {end:g} m, within {margin:g} m of the rail's end at "
+            f"{rail[1] + margin:g} m (or beyond): "
             f"lengthen track.slab.embankment_m = {p.embankment_m} or shorten "
             "simulation.duration_s"
         )

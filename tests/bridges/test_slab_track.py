@@ -141,7 +141,7 @@ def test_p2_resonance_of_the_wheelset_on_the_track(embankment_modes, s0):
 def test_modal_statics_converge_to_the_full_fe_track_on_the_girder():
     # a wheel load parked at the girder's mid-span: the modal static deflection
     # sum phi_n^2 P / (m_n omega_n^2) against the full FE solve, as modes are added
-    params = dataclasses.replace(P0, n_modes=800)
+    params = dataclasses.replace(P0, n_modes=800, embankment_m=20.25)  # 1136 FE DOFs
     kw = dict(
         spans_m=[32.0], girder_flexural_rigidity_Nm2=4.485e10 * 5.49,
         girder_mass_per_length_kg_per_m=22250.0,

@@ -32,7 +32,7 @@ def _errors(data, ref) -> np.ndarray:
 MEASURED = {
     "railway_car_seed004": ([8.55e-3, 1.45e-5, 4.82e-7], [2.00, 2.00, 2.07]),
     # the wheel on the stiff rail: force and body orders still pre-asymptotic at 100 us
-    "railway_car_seed004_track": ([2.03e-2, 1.38e-5, 4.00e-7], [1.83, 1.86, 2.00]),
+    "railway_car_seed004_track": ([1.95e-2, 1.38e-5, 3.55e-7], [1.90, 1.76, 2.00]),
 }
 
 

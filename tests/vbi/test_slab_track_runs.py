@@ -14,7 +14,9 @@ from vbi.scenario import load_scenario, track_parameters
 from vbi.simulate import simulate, static_equilibrium
 from vehicles.linear_models import RailwayCarParameters
 
-EXAMPLE = Path(__file__).resolve().parents[2] / "vbi" / "examples" / "railway_car_seed004_track.toml"
+EXAMPLE = (
+    Path(__file__).resolve().parents[2] / "vbi" / "examples" / "railway_car_seed004_track.toml"
+)
 
 
 @pytest.fixture(scope="module")
@@ -33,7 +35,8 @@ def test_car_on_the_track_carries_its_axle_load_shares(scenario):
     # symmetric car (L1 = L2), statically determinate on its two bogies and four wheelsets:
     # each wheel carries (m_body / 4 + m_bogie / 2 + m_w) g whatever the track's stiffness
     share = 9.81 * (p.body_mass_kg / 4 + p.bogie_mass_kg / 2 + p.wheelset_mass_kg)
-    np.testing.assert_allclose(forces, share, rtol=1e-12)  # measured 4e-16 (2026-12-23)
+    # measured 2.8e-13 (Zen, Haswell), 2.2e-13 (Prescott): the Newton solve's round-off; 3.6x
+    np.testing.assert_allclose(forces, share, rtol=1e-12)
     # the rail under the wheels: the modal static deflection against the full FE track under
     # the four loads (400 of its 1136 modes kept)
     deck = model.contact.deck_kinematics_port.Eval(sub)[:4]
@@ -49,8 +52,32 @@ def test_car_on_the_track_carries_its_axle_load_shares(scenario):
     f = sum(track.load_vector(si, -share) for si in s)
     u = spla.spsolve(track.stiffness.tocsc(), f)
     w_full = _rail_at(track, u, s)
-    # measured 8.6e-4 relative (the truncated modes' static tail, cf. tests/bridges); 3x
+    # measured 8.6e-4 relative at 440 of 1232 modes (the truncated modes' static tail, cf.
+    # tests/bridges); 3x
     np.testing.assert_allclose(deck, w_full, rtol=2.6e-3)
+
+
+def test_train_on_the_track_carries_each_cars_axle_load_shares(scenario):
+    # two cars of seed 004, the second 5 t heavier in the body, front axles 25 m apart, on the
+    # bridge and the embankment behind it
+    sc = scenario.replace(
+        **{
+            "track.slab": {"embankment_m": 49.0, "n_modes": 300},
+            "vehicle.parameters": {"cars": [{}, {"front_m": 25.0, "body_mass_kg": 24800.0}]},
+            "vehicle.start_m": 20.0,
+        }
+    )
+    model = build_coupled_model(sc)
+    ctx = model.diagram.CreateDefaultContext()
+    static_equilibrium(model, ctx)
+    forces = model.contact.wheel_forces_port.Eval(model.contact.GetMyContextFromRoot(ctx))
+    p = RailwayCarParameters()
+    share = 9.81 * (
+        np.array([p.body_mass_kg, 24800.0]) / 4 + p.bogie_mass_kg / 2 + p.wheelset_mass_kg
+    )
+    # each car statically determinate on its own wheelsets, whatever the track: measured
+    # 2.4e-14 (Zen, Haswell), 3.7e-14 (Prescott); 3x
+    np.testing.assert_allclose(forces, np.repeat(share, 4), rtol=1.1e-13)
 
 
 def _offsets() -> np.ndarray:
@@ -67,10 +94,11 @@ def _rail_at(track, u: np.ndarray, s: np.ndarray) -> np.ndarray:
 
 @pytest.mark.slow
 def test_wheel_rail_force_and_rail_acceleration_converge_in_the_track_modes(scenario):
-    # ~40 s: three runs of the example (0.6 s at 300 km/h, exponential RK4 at 0.1 ms)
+    # ~40 s: three runs of the example (0.65 s at 300 km/h, exponential RK4 at 0.1 ms) with
+    # 220, 440 and 880 of the mesh's 1232 modes
     runs = {}
-    for n in (200, 400, 800):
-        sc = scenario.replace(**{"track.slab": {"embankment_m": 20.25, "n_modes": n}})
+    for n in (220, 440, 880):
+        sc = scenario.replace(**{"track.slab": {"embankment_m": 24.0, "n_modes": n}})
         d = simulate(scenario=sc).data
         runs[n] = (
             d["contact_wheelset1_force_N"].to_numpy(),
@@ -79,16 +107,16 @@ def test_wheel_rail_force_and_rail_acceleration_converge_in_the_track_modes(scen
     # largest difference over the run between N and 2N modes; order log2(e(200) / e(400))
     orders = []
     for k in range(2):
-        e1 = np.max(np.abs(runs[200][k] - runs[400][k]))
-        e2 = np.max(np.abs(runs[400][k] - runs[800][k]))
+        e1 = np.max(np.abs(runs[220][k] - runs[440][k]))
+        e2 = np.max(np.abs(runs[440][k] - runs[880][k]))
         orders.append(np.log2(e1 / e2))
-    # measured (2026-12-23): force 902 N then 175 N (0.26 % of the 66.7 kN wheel load), order
-    # 2.37, near the N^-3 of the static tail under the wheel (tests/bridges/test_slab_track);
-    # rail acceleration at mid-span 14.9 then 6.0 m/s^2, order 1.31: the wheel passing over
+    # measured (2026-12-23): force 887 N then 163 N (0.25 % of the 66.2 kN wheel load), order
+    # 2.45, near the N^-3 of the static tail under the wheel (tests/bridges/test_slab_track);
+    # rail acceleration at mid-span 15.1 then 6.3 m/s^2, order 1.26: the wheel passing over
     # the sensor gives a ~ v^2 w'', whose tail sums k^2 / (EI k^4), N^-1
-    assert orders[0] == pytest.approx(2.37, abs=0.6)
-    assert orders[1] == pytest.approx(1.31, abs=0.45)
-    assert np.max(np.abs(runs[400][0] - runs[800][0])) < 525.0
+    assert orders[0] == pytest.approx(2.45, abs=0.6)
+    assert orders[1] == pytest.approx(1.26, abs=0.45)
+    assert np.max(np.abs(runs[440][0] - runs[880][0])) < 525.0
 
 
 @pytest.mark.parametrize(
@@ -102,9 +130,9 @@ def test_wheel_rail_force_and_rail_acceleration_converge_in_the_track_modes(scen
         ({"track.slab": {"fastener_stiffness_N_per_m": -1.0}},
          r"track\.slab\.fastener_stiffness_N_per_m = -1\.0 is out of range"),
         ({"track.slab": {"pad_stiffness": 1.0}}, r"track\.slab\.pad_stiffness: unknown key"),
-        ({"vehicle.start_m": -5.0}, r"vehicle\.start_m = -5\.0: the contacts reach back to "
-         r"s = -23\.75 m, off the rail"),
-        ({"simulation.duration_s": 1.0}, r"beyond the rail's end at 52\.25 m"),
+        ({"vehicle.start_m": -1.0}, r"vehicle\.start_m = -1\.0: the contacts reach back to "
+         r"s = -19\.75 m, closer than 5 m to the rail's start at -24 m"),
+        ({"simulation.duration_s": 1.0}, r"within 5 m of the rail's end at 56 m"),
         ({"bridge.kind": "span_line"}, r"does not take bridge\.kind = 'span_line'"),
         ({"track.load_spread_m": 0.6}, r"does not take track\.load_spread_m = 0\.6"),
         ({"track.kind": "none"}, r"\[track\.slab\] applies to track\.kind"),

@@ -727,6 +727,13 @@ def _check_track(scenario: Scenario, kind, prepared) -> None:
                               "loads itself; allowed 0)"),
         (b.static_correction or bool(b.strain_fibre_m), "bridge.static_correction or "
                                                         "bridge.strain_fibre_m"),
+        (bool(b.rayleigh_frequencies_hz), "bridge.rayleigh_frequencies_hz (the girders' "
+                                          "Rayleigh damping is bridge.damping_ratio)"),
+        (b.stiffness_factor != 1.0 or b.mass_factor != 1.0, "bridge.stiffness_factor or "
+                                                            "bridge.mass_factor"),
+        (b.n_modes != BridgeConfig().n_modes, f"bridge.n_modes = {b.n_modes} (the coupled "
+                                              "modes are track.slab.n_modes)"),
+        (v.direction != 1, f"vehicle.direction = {v.direction} (allowed 1)"),
     ):  # fmt: skip
         if bad:
             raise ScenarioError(f"track.kind = {t.kind!r} does not take {what}")
@@ -744,13 +751,12 @@ def _check_track(scenario: Scenario, kind, prepared) -> None:
     reach = kind.reach(prepared)
     margin = RAIL_END_MARGIN_M  # the wheels this far from the rail's free ends at least
     rail = (-p.embankment_m + margin, sum(b.spans_m) + p.embankment_m - margin)
-    first = v.start_m - reach.last_contact_m if v.direction == 1 else v.start_m
-    if v.direction != 1 or first < rail[0]:
+    first = v.start_m - reach.last_contact_m
+    if first < rail[0]:
         raise ScenarioError(
             f"vehicle.start_m = {v.start_m}: the contacts reach back to s = {first:g} m, closer "
             f"than {margin:g} m to the rail's start at {-p.embankment_m:g} m (or off it; "
-            f"track.slab.embankment_m = {p.embankment_m}); allowed vehicle.direction = 1 and "
-            "vehicle.start_m >= "
+            f"track.slab.embankment_m = {p.embankment_m}); allowed vehicle.start_m >= "
             f"{rail[0] + reach.last_contact_m:g}"
         )
     end = sum(b.spans_m) + reach.last_contact_m

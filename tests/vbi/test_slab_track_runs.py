@@ -136,9 +136,11 @@ def test_wheel_rail_force_and_rail_acceleration_converge_in_the_track_modes(scen
         ({"bridge.kind": "span_line"}, r"does not take bridge\.kind = 'span_line'"),
         ({"track.load_spread_m": 0.6}, r"does not take track\.load_spread_m = 0\.6"),
         ({"track.kind": "none"}, r"\[track\.slab\] applies to track\.kind"),
+        ({"bridge.n_modes": 40}, r"does not take bridge\.n_modes = 40 \(the coupled modes are "
+         r"track\.slab\.n_modes\)"),
     ],
     ids=["bays", "too_long", "modes", "negative", "unknown", "start", "end", "bridge", "spread",
-         "no_kind"],
+         "no_kind", "bridge_modes"],
 )  # fmt: skip
 def test_bad_track_input_is_named_before_anything_is_built(scenario, changes, match):
     with pytest.raises(ScenarioError, match=match):

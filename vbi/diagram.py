@@ -159,7 +159,7 @@ def build_coupled_model(
     duration = resolved.duration_s
     modal = plan.modal if plan is not None and plan.modal is not None else None
     if modal is None:
-        modal = build_modal_model(scenario.bridge, scenario.base_dir)
+        modal = build_modal_model(scenario.bridge, scenario.base_dir, scenario.track)
     modal = modal.with_load_spread(
         load_spread(scenario.track.load_spread_kernel, scenario.track.load_spread_m)
     )

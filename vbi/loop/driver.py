@@ -26,10 +26,11 @@ synthetic passages of the current model (time form: the model plus sensor noise 
 form: fresh profile draws plus noise, against the model's expected spectrum), per dataset and
 form. The verdict is ``clean`` (nothing added and ``e_all`` before within the declared model's
 clean-data level), ``explained`` (effects added, and ``e_all`` after within the final model's
-clean-data level, or above it with no structure left: no line family, no impulsive channel, no
-broadband ratio) or ``unexplained`` (anything else: what the signature stage saw of the
-remaining residual is listed: lines with their channels and whether they scale with speed,
-impulsive channels, channels above the clean level with their worst band).
+clean-data level, or above it with no structure left: no line family and no impulsive channel
+on a channel whose error is above that level) or ``unexplained`` (anything else: what the
+signature stage saw of the remaining residual is listed: lines with their channels and whether
+they scale with speed, impulsive channels, channels above the clean level with their worst
+band).
 """
 
 from __future__ import annotations
@@ -533,7 +534,7 @@ def run_loop(
         remaining = _remaining(
             current.residuals, _speeds(ds, sim), radius, form, clean_err, offsets
         )
-        structured = any(u["kind"] != "broadband" for u in remaining)
+        structured = structure_left(remaining, error_after, clean_err)
         verdict = decide_verdict(
             bool(accepted), error_before["all"], error_after["all"], clean_before, clean_err,
             structured,
@@ -580,6 +581,34 @@ def run_loop(
         )
     finally:
         sim.close()
+
+
+def structure_left(remaining: list[dict[str, Any]], errors: dict[str, float], level: float) -> bool:
+    """Whether the signature stage sees structure the model does not explain: a line family
+    or an impulsive channel on a channel whose error is above the clean-data level.
+
+    A line the signature stage finds on a channel already within the clean-data level is not
+    a residual the model fails to explain (measured: the catalogue's body-mass case, after the
+    fit, an 'ambiguous' 1.73 Hz family on the bridge displacement at e_c = 0.0018 against the
+    level 0.0159); broadband excesses are reported but are not structure.
+
+    Parameters
+    ----------
+    remaining : list of dict
+        What :func:`_remaining` lists (``kind``, ``channel``: one name or several joined by
+        commas).
+    errors : dict
+        ``e_c`` per channel of the final model.
+    level : float
+        The final model's clean-data level of ``e_all``.
+    """
+    for u in remaining:
+        if u["kind"] == "broadband":
+            continue
+        chans = [c for c in str(u["channel"]).split(",") if c]
+        if any(errors.get(c, math.inf) > level for c in chans):
+            return True
+    return False
 
 
 def decide_verdict(

@@ -58,3 +58,21 @@ def test_level_gate_is_the_expected_deviance_rise():
     assert level_error_sq([_Passage(a=[0.5] * 8)], d) == pytest.approx(
         2.0 * (a - 1.0 - math.log(a)), rel=1e-12
     )
+
+
+def test_structure_counts_only_on_channels_above_the_clean_level():
+    from vbi.loop.driver import structure_left
+
+    # the catalogue's body-mass case after its fit (measured 2026-12-23): level 0.0159; an
+    # 'ambiguous' 1.73 Hz family on bridge_uz (e_c 0.0018) and a broadband excess on bridge_az
+    # (0.033): no structure the model fails to explain
+    errors = {"body_az": 0.0, "bridge_az": 0.033, "bridge_uz": 0.0018, "all": 0.0166}
+    line = {"kind": "ambiguous", "channel": "bridge_uz", "frequency_hz": 1.73}
+    broad = {"kind": "broadband", "channel": "bridge_az", "error": 0.033}
+    assert not structure_left([line, broad], errors, 0.0159)
+    # the same line on the channel above the level (or on a channel list holding it) counts
+    assert structure_left([{**line, "channel": "bridge_az"}], errors, 0.0159)
+    assert structure_left([{**line, "channel": "bridge_uz,bridge_az"}], errors, 0.0159)
+    # an impulsive channel above the level counts; one within it does not
+    assert structure_left([{"kind": "impulsive", "channel": "bridge_az"}], errors, 0.0159)
+    assert not structure_left([{"kind": "impulsive", "channel": "body_az"}], errors, 0.0159)

@@ -20,6 +20,7 @@ import numpy as np
 from bridges.library import bridge_names, get_bridge, is_straddle
 from bridges.slab_track import RAIL_END_MARGIN_M, SlabTrack, SlabTrackParameters
 from vbi import kinds
+from vbi.checked_csv import decode_utf8
 from vbi.config import ScenarioError, choice, from_table, non_negative, positive, value
 from vbi.file_checks import check_modal_table
 from vbi.integrators import INTEGRATORS, check_newmark
@@ -488,15 +489,7 @@ def load_scenario(path: str | Path) -> Scenario:
         raise ScenarioError(f"scenario file {str(path)!r} does not exist") from None
     except OSError as exc:
         raise ScenarioError(f"scenario file {str(path)!r} cannot be read: {exc.strerror}") from None
-    try:
-        text = raw.decode("utf-8-sig")  # a byte-order mark (some editors write one) is dropped
-    except UnicodeDecodeError as exc:
-        line = raw.count(b"\n", 0, exc.start) + 1
-        column = exc.start - (raw.rfind(b"\n", 0, exc.start) + 1) + 1
-        raise ScenarioError(
-            f"{path}:{line}:{column}: byte 0x{raw[exc.start]:02x} is not UTF-8 text (TOML "
-            "scenario files are UTF-8: save the file as UTF-8)"
-        ) from None
+    text = decode_utf8(raw, str(path), ScenarioError)  # a byte-order mark is dropped
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

@@ -65,6 +65,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
             "vbi.equilibrium",
             "vbi.exponential",
             "vbi.newmark_vbi",
+            "vbi.moving_force_route",
             "vbi.sensors_3d",
             "vehicles.*",
             # frequency responses of LinearVehicleModel (numpy; no Diagram)

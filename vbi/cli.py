@@ -334,16 +334,32 @@ def _cmd_loop(args: argparse.Namespace) -> int:
     from vbi.loop.driver import run_loop
     from vbi.loop.predict import predict
     from vbi.loop.report import write_report
+    from vbi.overrides import apply_overrides, parse_overrides
     from vbi.run_folder import RunFolder
+    from vbi.scenario import load_scenario
 
-    dataset = load_dataset(args.dataset)  # every mistake in the dataset before a simulation
-    other = load_dataset(args.predict) if args.predict else None
+    settings = {}
+    if args.time_shift_max is not None:
+        settings["time_shift_max_s"] = args.time_shift_max
+    if args.noise_record is not None:
+        settings["noise_record"] = str(Path(args.noise_record).resolve())
+    # every mistake in the dataset and the keys set before a simulation
+    dataset = load_dataset(args.dataset, settings=settings)
+    other = load_dataset(args.predict, settings=settings) if args.predict else None
+    overrides = parse_overrides(args.set or [])
+    apply_overrides(load_scenario(dataset.scenario), overrides)
     out = Path(args.out) if args.out else Path("vbi_out") / f"loop_{dataset.name}"
     folder = RunFolder(out, overwrite=args.overwrite)
     folder.open()
     say = (lambda _m: None) if args.quiet else (lambda m: print(f"  {m}", file=sys.stderr))
     try:
-        report = run_loop(dataset, workers=args.workers, max_effects=args.max_effects, log=say)
+        report = run_loop(
+            dataset,
+            workers=args.workers,
+            max_effects=args.max_effects,
+            log=say,
+            scenario_overrides=overrides,
+        )
         files = write_report(report, folder.path)
         prediction = None
         if other is not None:
@@ -499,6 +515,27 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="OTHER",
         help="another dataset: apply the updated model to its passages (only their per-passage "
         "nuisance parameters fitted) and report its error beside the declared model's",
+    )
+    loop.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        help="set a key of the declared scenario for this run, as in `vbi run` (e.g. "
+        "simulation.integrator=exponential_rk4, bridge.n_modes=18); kept in "
+        "scenario_updated.toml",
+    )
+    loop.add_argument(
+        "--time-shift-max",
+        type=float,
+        metavar="S",
+        help="[dataset] time_shift_max_s: bound of each passage's arrival-time shift [s], "
+        "fitted first (records cut by hand); replaces dataset.toml's",
+    )
+    loop.add_argument(
+        "--noise-record",
+        metavar="FILE",
+        help="[dataset] noise_record: a quiet record (same columns) whose low-passed standard "
+        "deviation is each channel's noise; replaces dataset.toml's",
     )
     loop.set_defaults(func=_cmd_loop)
     bc = sub.add_parser(

@@ -39,7 +39,8 @@ class SimulationConfig:
 
     integrator: str | None = choice(
         "integration scheme; default: the vehicle kind's (exponential_rk4 for the linear "
-        "kinds, radau3 for a moving force, runge_kutta3 for the multibody kinds: listed below)",
+        "kinds and a moving force (exact for its time-only loads), runge_kutta3 for the "
+        "multibody kinds: listed below)",
         INTEGRATORS,
         None,
     )

@@ -21,6 +21,7 @@ from vbi.diagram import CoupledModel, build_coupled_model
 from vbi.equilibrium import StaticEquilibriumError, solve_static_equilibrium, solve_steady_motion
 from vbi.exponential import EXPONENTIAL_INTEGRATORS, run_exponential
 from vbi.integrators import ERROR_CONTROLLED, INTEGRATOR_ORDER
+from vbi.moving_force_route import is_moving_force_model, run_moving_force
 from vbi.results import Result, summarize
 from vbi.run_warnings import run_warnings
 from vbi.scenario import Scenario
@@ -244,7 +245,8 @@ def _integrate(
         t1 = time.perf_counter()
         # the initial state too, as the Drake monitor checks it at Initialize
         on_sample(context.get_time(), context.get_continuous_state_vector().CopyToVector())
-        out = run_exponential(
+        route = run_moving_force if is_moving_force_model(model) else run_exponential
+        out = route(
             model,
             context,
             time_step_s=sim.time_step_s,

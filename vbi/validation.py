@@ -37,8 +37,9 @@ The rules, with ``V`` the speed, ``dt`` the (maximum) time step and ``T`` the du
 - the radial contact law has its constants (Hertz ``G``, linear ``k1``) and a matrix vehicle's
   stiffness and damping are positive semi-definite;
 - an error-controlled run asks for an accuracy of at most :data:`MAX_ACCURACY`; the
-  exponential integrator (:data:`~vbi.exponential.EXPONENTIAL_INTEGRATORS`) runs a linear
-  vehicle (a :class:`~vbi.systems.linear_vehicle.LinearVehicleModel`) only;
+  exponential integrators (:data:`~vbi.exponential.EXPONENTIAL_INTEGRATORS`) run a linear
+  vehicle (a :class:`~vbi.systems.linear_vehicle.LinearVehicleModel`), and
+  ``exponential_rk4`` also moving forces (exactly, :mod:`vbi.moving_force_route`);
 - the columns named in ``[sensors]`` are logged by the run (checked here when the kind
   declares its columns and the bridge's sensors are known without a build, as for the
   linear kinds and the moving force on simply supported spans, a span line or a modal table;
@@ -72,7 +73,7 @@ from vbi.scenario import Scenario, check_output_rate
 from vbi.sensor_effects import check_columns
 from vbi.systems.linear_vehicle import LinearVehicleModel
 from vbi.systems.vehicle_kind import Reach, VehicleKind
-from vehicles.linear_kinds import build_contact_law
+from vehicles.linear_kinds import AxleLoads, build_contact_law
 
 #: largest growth of a bridge mode's amplitude over a fixed-step explicit run (the one-step
 #: growth factor to the power of the steps) accepted: an integrator unstable for a mode but
@@ -496,8 +497,11 @@ def _check_accuracy(scenario: Scenario, notes: list[str]) -> bool:
 
 
 def _check_integrator(scenario: Scenario, prepared: Any) -> None:
-    """The exponential integrator needs a linear vehicle (the fused vertical system)."""
+    """The exponential integrator needs a linear vehicle (the fused vertical system) or moving
+    forces (:mod:`vbi.moving_force_route`); Newmark a linear vehicle."""
     sim = scenario.simulation
+    if sim.integrator == "exponential_rk4" and isinstance(prepared, AxleLoads):
+        return
     if sim.integrator in EXPONENTIAL_INTEGRATORS and not isinstance(prepared, LinearVehicleModel):
         raise ScenarioError(
             f"simulation.integrator = {sim.integrator!r} integrates a linear vehicle on a "

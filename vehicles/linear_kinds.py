@@ -247,6 +247,9 @@ MOVING_FORCE = VehicleKind(
     ),
     n_dofs=lambda axles: 0,
     columns=lambda axles, profile: _flat(_moving_force_columns(axles)),
+    # the forces depend on time only: the modal response is integrated exactly
+    # (vbi.moving_force_route)
+    default_integrator="exponential_rk4",
 )
 
 

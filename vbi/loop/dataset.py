@@ -4,7 +4,8 @@ A dataset is a folder::
 
     DATASET/
       dataset.toml     [dataset] name, scenario, noise_record, time_shift_max_s; [[passage]]
-                       file, set; [[channel]] name, model, noise_rms, lowpass_hz
+                       file, set; [[channel]] name, model, noise_rms, lowpass_hz,
+                       gain_tolerance
       scenario.toml    the declared model (an ordinary vbi scenario; not read here)
       *.csv            one file per passage: a column time_s, then one column per channel
 
@@ -77,7 +78,7 @@ DEFAULT_TIME_SHIFT_MAX_S = 0.5
 _TOP_KEYS = ("dataset", "passage", "channel")
 _DATASET_KEYS = ("name", "scenario", "description", "noise_record", "time_shift_max_s")
 _PASSAGE_KEYS = ("file", "set")
-_CHANNEL_KEYS = ("name", "model", "noise_rms", "lowpass_hz")
+_CHANNEL_KEYS = ("name", "model", "noise_rms", "lowpass_hz", "gain_tolerance")
 
 
 class DatasetError(ValueError):
@@ -99,12 +100,17 @@ class Channel:
     lowpass_hz : float or None
         Cutoff of the zero-phase low-pass applied to measured and model before any residual
         [Hz] (None: the full band; :mod:`vbi.loop.band`).
+    gain_tolerance : float or None
+        How far the sensor's calibration may be off, as a relative gain error (0.05: the gain
+        lies in [0.95, 1.05]); bounds the loop's sensor-gain effect on this channel (None:
+        the default of its kind, :data:`vbi.loop.effects.GAIN_TOLERANCE`).
     """
 
     name: str
     model: str
     noise_rms: float | None = None
     lowpass_hz: float | None = None
+    gain_tolerance: float | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -424,7 +430,17 @@ def _read_passage(path: Path, channels: Sequence[str], min_samples: int) -> pd.D
 
 
 # ------------------------------------------------------------------ public API
-def load_dataset(path: str | Path, *, min_samples: int = MIN_SAMPLES) -> Dataset:
+#: ``[dataset]`` keys that may be given beside ``dataset.toml`` (:func:`load_dataset`
+#: ``settings``; ``vbi loop --time-shift-max``, ``--noise-record``)
+SETTABLE_KEYS = ("noise_record", "time_shift_max_s")
+
+
+def load_dataset(
+    path: str | Path,
+    *,
+    min_samples: int = MIN_SAMPLES,
+    settings: Mapping[str, Any] | None = None,
+) -> Dataset:
     """Read and validate a dataset folder (or its ``dataset.toml``).
 
     Parameters
@@ -433,6 +449,11 @@ def load_dataset(path: str | Path, *, min_samples: int = MIN_SAMPLES) -> Dataset
         The dataset folder, or the path of its ``dataset.toml``.
     min_samples : int
         Least number of data rows of each passage file.
+    settings : mapping, optional
+        ``[dataset]`` keys of :data:`SETTABLE_KEYS` that replace or complete the file's (for a
+        dataset in a read-only folder: the arrival-time bound of hand-cut records, a quiet
+        record); checked as if written in the file (a relative ``noise_record`` is taken
+        from the dataset folder, so give an absolute path for another place).
 
     Returns
     -------
@@ -466,6 +487,16 @@ def load_dataset(path: str | Path, *, min_samples: int = MIN_SAMPLES) -> Dataset
         lambda k: loc.table(k) or loc.table(k, 0),
     )
     head = data.get("dataset")
+    if settings:
+        bad = [k for k in settings if k not in SETTABLE_KEYS]
+        if bad:
+            raise DatasetError(
+                f"dataset setting {bad[0]!r}: allowed {', '.join(SETTABLE_KEYS)} (the other "
+                f"[dataset] keys are written in {toml_path})"
+            )
+        if isinstance(head, Mapping):
+            head = {**head, **settings}
+            data = {**data, "dataset": head}
     if not isinstance(head, Mapping):
         raise DatasetError(
             f'{toml_path}: no [dataset] table (name = "...", scenario = "scenario.toml")'
@@ -492,6 +523,19 @@ def load_dataset(path: str | Path, *, min_samples: int = MIN_SAMPLES) -> Dataset
                 loc.key("channel", i, "lowpass_hz"),
                 "(the cutoff of the zero-phase low-pass, in Hz, below the Nyquist frequency)",
             )  # fmt: skip
+        tolerance = None
+        if "gain_tolerance" in tab:
+            tline = loc.key("channel", i, "gain_tolerance")
+            tolerance = _positive(
+                tab["gain_tolerance"], what, "gain_tolerance", toml_path, tline,
+                "and < 1 (the relative gain error the sensor's calibration allows)",
+            )  # fmt: skip
+            if tolerance >= 1.0:
+                raise DatasetError(
+                    f"{_where(toml_path, tline)}: {what} gain_tolerance = {tolerance!r}: must "
+                    "be a number > 0 and < 1 (the relative gain error the sensor's "
+                    "calibration allows)"
+                )
         if cname == TIME_COLUMN:
             raise DatasetError(
                 f"{_where(toml_path, loc.key('channel', i, 'name'))}: {what} name = {cname!r}: "
@@ -503,7 +547,7 @@ def load_dataset(path: str | Path, *, min_samples: int = MIN_SAMPLES) -> Dataset
                     f"{_where(toml_path, loc.key('channel', i, 'name'))}: {what} name = {cname!r} "
                     f"repeats [[channel]] #{j + 1}: channel names must be unique"
                 )
-        channels.append(Channel(cname, model, noise, cutoff))
+        channels.append(Channel(cname, model, noise, cutoff, tolerance))
 
     specs: list[tuple[str, dict[str, Any], Path]] = []
     for i, tab in enumerate(_array_of_tables(data, "passage", toml_path)):
@@ -748,6 +792,8 @@ def write_dataset(
             lines.append(f"noise_rms = {_toml_value(float(c.noise_rms))}")
         if c.lowpass_hz is not None:
             lines.append(f"lowpass_hz = {_toml_value(float(c.lowpass_hz))}")
+        if c.gain_tolerance is not None:
+            lines.append(f"gain_tolerance = {_toml_value(float(c.gain_tolerance))}")
     (out / DATASET_FILE).write_text("\n".join(lines) + "\n", encoding="utf-8")
     if scenario_source is not None:
         shutil.copyfile(scenario_source, out / scenario)

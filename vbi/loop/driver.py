@@ -109,6 +109,8 @@ class LoopReport:
     after: list[Evaluation] = field(default_factory=list)
     log: list[str] = field(default_factory=list)
     updated_overrides: list[dict] = field(default_factory=list)
+    #: keys set on the declared scenario for this run (``vbi loop --set``), under the effects
+    scenario_overrides: dict[str, Any] = field(default_factory=dict)
     #: registered arrival-time shift of each passage [s] and its bound (0: not registered)
     time_shift_s: dict[str, float] = field(default_factory=dict)
     time_shift_max_s: float = 0.0
@@ -173,6 +175,7 @@ class LoopReport:
             else {"sd": self.resolution_db[0], "detectable": self.resolution_db[1]},
             "expected_spectrum": EXPECTED_SPECTRUM.get(self.form, ""),
             "simulations": self.simulations,
+            "scenario_overrides": self.scenario_overrides,
             "time_shift_s": self.time_shift_s,
             "time_shift_max_s": self.time_shift_max_s,
             "held_out": self.held_out(),
@@ -378,6 +381,7 @@ def run_loop(
     clean_quantile: float = 0.95,
     form: str | None = None,
     log: Callable[[str], None] | None = None,
+    scenario_overrides: dict[str, Any] | None = None,
 ) -> LoopReport:
     """Run the measured-data loop on ``dataset`` (a folder or a loaded :class:`Dataset`).
 
@@ -410,10 +414,15 @@ def run_loop(
         only its PSD declared; ``"spectral"``, third-octave band powers, on request).
     log : callable, optional
         Receives one line per step (progress).
+    scenario_overrides : dict, optional
+        Dotted keys set on the declared scenario before anything runs (``vbi loop --set``:
+        e.g. the integrator or the number of modes of a read-only dataset's scenario); they
+        are part of the declared model and of ``scenario_updated.toml``.
     """
     say = log or (lambda _msg: None)
     ds = dataset if isinstance(dataset, Dataset) else load_dataset(dataset)
-    scenario = load_scenario(ds.scenario)
+    overrides = dict(scenario_overrides or {})
+    scenario = apply_overrides(load_scenario(ds.scenario), overrides)
     unknown = scenario.irregularity.kind == "psd"
     form = form or ("whittle" if unknown else "time")
     if form not in ERROR_DEFINITION or (form == "time") == unknown:
@@ -571,6 +580,7 @@ def run_loop(
             after=[current],
             log=lines,
             updated_overrides=list(sim.accepted),
+            scenario_overrides=overrides,
             time_shift_s={ds.passages[p].name: obj.shift_s[p] for p in passages},
             time_shift_max_s=obj.shift_bound_s,
             shift_held_out=shift_holdout(obj, current, passages),

@@ -37,9 +37,15 @@ The supports and the load spread are candidates where a channel measures curvatu
 confounds them with the bridge stiffness.
 
 The sensor's gain is a factor on any declared gain (``[sensors] gain``) and its delay adds to
-any declared delay: the fitted values never replace what the user declared. The axle loads of
-a moving-force train are scaled by one factor per passage (real trains carry passengers and
-fuel; the declared loads are nominal), tested by leaving a channel out
+any declared delay: the fitted values never replace what the user declared. The gain lies
+within the channel's ``gain_tolerance`` (``[[channel]]``), by default
+:data:`GAIN_TOLERANCE`: a bonded foil strain gauge is calibrated by its gauge factor (data
+sheet: +-1 %), and a quarter bridge loses ``R_lead / R_gauge`` to its leads (1-3 %) and
+``1 - cos^2`` to a misalignment of a few degrees: +-5 % in all, so a strain channel that
+reads a quarter low is not "explained" by its gauge but left to the structure; other
+channels (accelerometers, displacement transducers of unknown mounting) keep a wide range.
+The axle loads of a moving-force train are scaled by one factor per passage (real trains
+carry passengers and fuel; the declared loads are nominal), tested by leaving a channel out
 (:mod:`vbi.loop.holdout`).
 """
 
@@ -338,12 +344,13 @@ def candidates(
     for ch in channels:
         col = dataset.channel(ch).model
         prior = 6.0 if ch in single else 0.0
+        lo, hi = gain_bounds(dataset.channel(ch).gain_tolerance, col)
         out.append(
             Candidate(
                 "sensor",
                 ch,
                 # a spectrum does not see a delay: with the profile unknown, the gain only
-                (Parameter("gain", 0.2, 5.0, 1.0, null=1.0),)
+                (Parameter("gain", lo, hi, 1.0, null=1.0),)
                 + ((Parameter("delay_s", -0.05, 0.05, 0.0, null=0.0),) if known_profile else ()),
                 lambda v, sc, col=col: _sensor_overrides(sc, col, v["gain"], v.get("delay_s", 0.0)),
                 prior=prior,
@@ -427,6 +434,24 @@ def _supports(scenario: Scenario) -> list[Candidate]:
         )
     )
     return out
+
+
+#: default relative gain tolerance of a channel by the kind of its model column (suffix):
+#: strain and moment from bonded foil gauges (module docstring); others: none (wide range)
+GAIN_TOLERANCE = {"_strain": 0.05, "_moment_Nm": 0.05}
+
+#: the gain range of a channel without a tolerance (an unknown or badly mounted sensor)
+WIDE_GAIN = (0.2, 5.0)
+
+
+def gain_bounds(tolerance: float | None, column: str) -> tuple[float, float]:
+    """Bounds of a channel's sensor gain: ``1 -+ tolerance`` (declared, else the default of
+    the column's kind, :data:`GAIN_TOLERANCE`), else :data:`WIDE_GAIN`."""
+    if tolerance is None:
+        tolerance = next((t for k, t in GAIN_TOLERANCE.items() if column.endswith(k)), None)
+    if tolerance is None:
+        return WIDE_GAIN
+    return 1.0 - tolerance, 1.0 + tolerance
 
 
 def _sensor_overrides(sc: Scenario, col: str, gain: float, delay_s: float) -> dict[str, Any]:

@@ -33,6 +33,7 @@ from vbi.loop.fit import Evaluation, Objective, fit
 from vbi.loop.passages import Job, PassageSimulator
 from vbi.loop.report import _plain
 from vbi.loop.residual import error_table
+from vbi.overrides import apply_overrides
 from vbi.scenario import load_scenario
 
 __all__ = ["Prediction", "predict"]
@@ -141,7 +142,8 @@ def predict(
     """
     say = log or (lambda _m: None)
     ds = other if isinstance(other, Dataset) else load_dataset(other)
-    scenario = load_scenario(ds.scenario)
+    # the numerics set on A's declared scenario (vbi loop --set) hold for B's too
+    scenario = apply_overrides(load_scenario(ds.scenario), report.scenario_overrides)
     form = report.form
     sim = PassageSimulator(scenario, ds, workers=workers or os.cpu_count() or 1)
     sim.check()

@@ -280,7 +280,8 @@ def updated_scenario_toml(report: LoopReport, out_dir: str | Path | None = None)
                 target = (src.parent / value).resolve()
                 doc[table][key] = os.path.relpath(target, Path(out_dir).resolve())
     shared = report.updated_overrides[0] if report.updated_overrides else {}
-    for key, value in shared.items():
+    # the keys set for the run (vbi loop --set), then the effects'
+    for key, value in {**report.scenario_overrides, **shared}.items():
         table, _, sub = key.partition(".")
         if not sub:
             doc[table] = value

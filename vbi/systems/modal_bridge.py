@@ -315,6 +315,67 @@ class ModalBridge(LeafSystem):
             self._phi_sensor @ self._modal_accelerations(context, self._xc(context))
         )
 
+    def shapes_many(self, s: np.ndarray, s_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Vertical shapes ``phi`` [-] and convective slopes [1/s] at contacts ``s`` [m] moving
+        at ``s_dot`` [m/s], both (m, nc): two arrays (m, nc, N) (the shapes cache of many
+        samples at once)."""
+        m, nc = np.shape(s)
+        phi, conv = self._vertical_shapes(np.reshape(s, -1), np.reshape(s_dot, -1))
+        return phi.reshape(m, nc, -1), conv.reshape(m, nc, -1)
+
+    def modal_load(self, force: np.ndarray, phi: np.ndarray) -> np.ndarray:
+        """Modal accelerations of the deck forces alone, ``Phi(s)^T F / m_n`` [m/s^2 per unit
+        shape] (m, N), for upward forces ``force`` [N] (m, nc) and shapes ``phi`` (m, nc, N)
+        (a vertical-only bridge)."""
+        return np.einsum("mc,mcn->mn", force, phi) * self._inv_mass
+
+    def output_values(
+        self, q: np.ndarray, q_dot: np.ndarray, s: np.ndarray, s_dot: np.ndarray, force: np.ndarray
+    ) -> dict[str, np.ndarray]:
+        """The vertical bridge's outputs for many samples at once, by output port name.
+
+        Parameters
+        ----------
+        q, q_dot : ndarray (m, N)
+            Modal coordinates [m per unit shape] and their rates [1/s ...].
+        s, s_dot : ndarray (m, nc)
+            Contact arc lengths [m] and rates [m/s] (the ``contact_points`` input).
+        force : ndarray (m, nc)
+            Upward vertical forces on the deck [N] (the ``deck_forces`` input).
+
+        Returns
+        -------
+        dict of str to ndarray (m, size)
+            Each output port's value at every sample: the same quantities the ports compute
+            from a context (a test holds them equal), for a vertical-only bridge.
+        """
+        if self._three_d:
+            raise ValueError("output_values evaluates a vertical-only bridge")
+        phi, conv = self.shapes_many(s, s_dot)
+        acc = self.modal_load(force, phi) - self._stiff * q - self._damp * q_dot
+        sensors = self.sensors
+        inputs = (q, s, force, phi) if sensors.static_correction else (q,)
+        out = {
+            "modal_coordinates": q,
+            "deck_kinematics": np.concatenate(
+                [
+                    np.einsum("mcn,mn->mc", phi, q),
+                    np.einsum("mcn,mn->mc", phi, q_dot) + np.einsum("mcn,mn->mc", conv, q),
+                ],
+                axis=1,
+            ),
+            "sensor_displacements": sensors.displacements(*inputs),
+            "sensor_velocities": q_dot @ self._phi_sensor.T,
+            "sensor_accelerations": acc @ self._phi_sensor.T,
+        }
+        if self.strain_names:
+            curvature = sensors.curvatures(*inputs)
+            out["sensor_curvatures"] = curvature
+            out["sensor_strains"] = sensors.strains(curvature)
+            if sensors.has_moments:
+                out["sensor_moments"] = sensors.moments(curvature)
+        return out
+
     def state_names(self) -> list[str]:
         """Names of the continuous state variables, in state order."""
         return [f"bridge_q{k + 1}" for k in range(self.n_modes)] + [

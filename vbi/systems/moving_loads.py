@@ -61,12 +61,17 @@ class MovingLoads(LeafSystem):
             "deck_forces", nc, self._calc_deck_forces, {self.nothing_ticket()}
         )
 
+    def points(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Arc lengths ``s`` [m] and rates ``ds/dt`` [m/s] of the contacts at ``times`` [s]
+        (m,): two arrays (m, nc) (the ``contact_points`` output, for many times at once)."""
+        s = self.start - self.offsets + self.speed * np.asarray(times, dtype=float)[:, None]
+        if self.direction == -1:
+            s = self.far_end - s
+        return s, np.full(s.shape, self.direction * self.speed)
+
     def _calc_contact_points(self, context, output) -> None:
-        s = self.start - self.offsets + self.speed * context.get_time()
-        if self.direction == 1:
-            output.SetFromVector(np.concatenate([s, np.full(self.n_contacts, self.speed)]))
-        else:
-            output.SetFromVector(np.concatenate([self.far_end - s, np.full(s.size, -self.speed)]))
+        s, rate = self.points(np.array([context.get_time()]))
+        output.SetFromVector(np.concatenate([s[0], rate[0]]))
 
     def _calc_deck_forces(self, context, output) -> None:
         output.SetFromVector(-self.loads)

@@ -276,7 +276,7 @@ class VehicleKind:
         :func:`vbi.validation.check_runnable` (``None``: known only from the built plant).
     default_integrator : str
         ``simulation.integrator`` when a scenario gives none (default ``radau3``, L-stable for
-        any bridge; the linear kinds ``exponential_rk4``, the multibody kinds
+        any bridge; the linear kinds and the moving force ``exponential_rk4``, the multibody kinds
         ``runge_kutta3``); its default step: :func:`vbi.run_plan.default_time_step`.
     """
 

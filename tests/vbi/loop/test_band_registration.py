@@ -102,6 +102,22 @@ def test_bad_band_and_shift_keys_name_the_key(tmp_path, kw, words):
         assert w in str(err.value), str(err.value)
 
 
+def test_settings_beside_the_file_are_checked_as_if_written_in_it(tmp_path):
+    # a read-only dataset without a bound or a quiet record: both given beside it (vbi loop
+    # --time-shift-max, --noise-record) give the dataset the file would with them written in
+    root = _tiny(tmp_path, noise_record=True)
+    quiet = root / "quiet.csv"
+    bare = _tiny(tmp_path / "bare", noise_record=False)
+    ds = load_dataset(bare, settings={"time_shift_max_s": 0.3, "noise_record": str(quiet)})
+    assert ds.shift_bound_s == 0.3
+    assert ds.noise_rms == pytest.approx(load_dataset(root).noise_rms, rel=1e-12)
+    assert load_dataset(bare).shift_bound_s == 0.0
+    with pytest.raises(DatasetError, match=r"time_shift_max_s = 2.5 s is not shorter"):
+        load_dataset(bare, settings={"time_shift_max_s": 2.5})
+    with pytest.raises(DatasetError, match=r"dataset setting 'name': allowed noise_record"):
+        load_dataset(bare, settings={"name": "other"})
+
+
 # ------------------------------------------------------------------ registration
 def test_model_on_times_shifts_and_holds_the_ends():
     tm = np.linspace(0.0, 1.0, 11)

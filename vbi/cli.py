@@ -646,8 +646,13 @@ def _report(exc: BaseException) -> int:
     if isinstance(exc, OutputFolderError):
         print(f"vbi: output error: {exc}", file=sys.stderr)
         return 2
+    from vbi.loop.dataset import DatasetError
     from vbi.loop.passages import PassageSimulationError
     from vbi.simulate import SimulationDiverged, StaticEquilibriumError
+
+    if isinstance(exc, DatasetError):  # bad input, as a scenario's
+        print(f"vbi: dataset error: {exc}", file=sys.stderr)
+        return 2
 
     if isinstance(exc, PassageSimulationError):
         print(f"vbi: error: {exc}", file=sys.stderr)

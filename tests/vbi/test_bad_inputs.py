@@ -627,6 +627,40 @@ CASES: dict[str, Case] = {
             "ds/p1.csv": "time_s,uz\n" + "".join(f"{k / 100},0\n" for k in range(20)),
         },
     ),
+    "loop_set_unknown_key": Case(
+        ("loop", "{d}/ds", "--set", "bridge.n_mode=18"),
+        "--set bridge.n_mode: unknown key bridge.n_mode",
+        {
+            "ds/dataset.toml": '[dataset]\nname = "bad"\nscenario = "scenario.toml"\n'
+            '[[channel]]\nname = "uz"\nmodel = "bridge_span1_midspan_displacement_m"\n'
+            '[[passage]]\nfile = "p0.csv"\n',
+            "ds/scenario.toml": toml(),
+            "ds/p0.csv": "time_s,uz\n" + "".join(f"{k / 100},0\n" for k in range(20)),
+        },
+    ),
+    "loop_time_shift_longer_than_the_record": Case(
+        ("loop", "{d}/ds", "--time-shift-max", "5"),
+        "time_shift_max_s = 5.0 s is not shorter than the record p0.csv",
+        {
+            "ds/dataset.toml": '[dataset]\nname = "bad"\nscenario = "scenario.toml"\n'
+            '[[channel]]\nname = "uz"\nmodel = "bridge_span1_midspan_displacement_m"\n'
+            '[[passage]]\nfile = "p0.csv"\n',
+            "ds/scenario.toml": toml(),
+            "ds/p0.csv": "time_s,uz\n" + "".join(f"{k / 100},0\n" for k in range(20)),
+        },
+    ),
+    "loop_gain_tolerance_not_below_one": Case(
+        ("loop", "{d}/ds"),
+        "gain_tolerance = 1.5: must be a number > 0 and < 1",
+        {
+            "ds/dataset.toml": '[dataset]\nname = "bad"\nscenario = "scenario.toml"\n'
+            '[[channel]]\nname = "uz"\nmodel = "bridge_span1_midspan_displacement_m"\n'
+            "gain_tolerance = 1.5\n"
+            '[[passage]]\nfile = "p0.csv"\n',
+            "ds/scenario.toml": toml(),
+            "ds/p0.csv": "time_s,uz\n" + "".join(f"{k / 100},0\n" for k in range(20)),
+        },
+    ),
     # --- the convergence study (python -m studies.convergence) ----------------------------
     "study_missing_scenario": Case(("modes", "{d}/nope.toml"), "scenario file", tool="study"),
     "study_values_not_numbers": Case(

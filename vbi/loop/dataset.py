@@ -238,6 +238,7 @@ class _Locator:
 
     def __init__(self, text: str) -> None:
         self.lines = text.splitlines()
+        self.beside: set[str] = set()  # [dataset] keys given beside the file
         self.headers: list[tuple[int, str, bool]] = []  # (line, table name, array of tables)
         pattern = re.compile(r"^\s*(\[\[?)\s*([A-Za-z0-9_.\"' -]+?)\s*\]\]?\s*(#.*)?$")
         for i, line in enumerate(self.lines, start=1):
@@ -253,7 +254,10 @@ class _Locator:
         return hits[index] if index < len(hits) else None
 
     def key(self, name: str, index: int | None, key: str) -> int | None:
-        """Line of ``key = ...`` inside that table (or the table's line)."""
+        """Line of ``key = ...`` inside that table (or the table's line; none for a
+        ``[dataset]`` key given beside the file, :func:`load_dataset` ``settings``)."""
+        if name == "dataset" and key in self.beside:
+            return None
         start = self.table(name, index)
         if start is None:
             return None
@@ -497,6 +501,7 @@ def load_dataset(
         if isinstance(head, Mapping):
             head = {**head, **settings}
             data = {**data, "dataset": head}
+            loc.beside = set(settings)
     if not isinstance(head, Mapping):
         raise DatasetError(
             f'{toml_path}: no [dataset] table (name = "...", scenario = "scenario.toml")'

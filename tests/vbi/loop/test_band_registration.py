@@ -196,3 +196,22 @@ def test_time_stamps_printed_with_fewer_digits_than_the_step_are_uniform():
     assert uniform_rate(t) == pytest.approx(1024.0, rel=5e-7)
     dropped = np.delete(t, 5000)  # a dropped sample: a whole step off the grid
     assert uniform_rate(dropped) is None
+
+
+def test_a_strain_gauge_gain_is_bounded_by_its_calibration(tmp_path):
+    # a bonded foil gauge: gauge factor +-1 %, lead loss 1-3 %, misalignment: +-5 % by default
+    # (vbi.loop.effects); a declared tolerance wins; other channels keep the wide range
+    from vbi.loop.effects import WIDE_GAIN, gain_bounds
+
+    assert gain_bounds(None, "bridge_s1_strain") == pytest.approx((0.95, 1.05))
+    assert gain_bounds(None, "bridge_s1_moment_Nm") == pytest.approx((0.95, 1.05))
+    assert gain_bounds(0.2, "bridge_s1_strain") == pytest.approx((0.8, 1.2))
+    assert gain_bounds(None, "vehicle_body_z_acceleration_mps2") == WIDE_GAIN
+    root = _tiny(tmp_path)
+    text = (
+        (root / "dataset.toml")
+        .read_text()
+        .replace('model = "mx"', 'model = "mx"\ngain_tolerance = 0.02')
+    )
+    (root / "dataset.toml").write_text(text)
+    assert load_dataset(root).channel("x").gain_tolerance == 0.02

@@ -104,7 +104,8 @@ def _context():
 
 
 def _processes(jobs: Sequence[Case], summary, series, workers: int) -> Iterator[Outcome]:
-    ex = process_pool(workers, _context())
+    # fresh workers every 50 cases: pydrake keeps each case's Python systems alive
+    ex = process_pool(workers, _context(), max_tasks_per_child=50)
     finished = False
     try:
         futures = [ex.submit(compute_case, c.scenario, c.key, c.values, summary, series)

@@ -24,11 +24,18 @@ from threadpoolctl import threadpool_info, threadpool_limits
 __all__ = ["blas_threads", "limit_blas_threads", "process_pool"]
 
 
-def process_pool(max_workers: int, mp_context: BaseContext) -> ProcessPoolExecutor:
+def process_pool(
+    max_workers: int, mp_context: BaseContext, max_tasks_per_child: int | None = None
+) -> ProcessPoolExecutor:
     """A :class:`~concurrent.futures.ProcessPoolExecutor` of ``max_workers`` processes started
-    by ``mp_context``, each with one BLAS thread (:func:`limit_blas_threads`)."""
+    by ``mp_context``, each with one BLAS thread (:func:`limit_blas_threads`) and, with
+    ``max_tasks_per_child`` (not with ``fork``), replaced after that many tasks (pydrake keeps
+    Python LeafSystems alive after their Diagram, RobotLocomotion/drake#22515)."""
     return ProcessPoolExecutor(
-        max_workers=max_workers, mp_context=mp_context, initializer=limit_blas_threads
+        max_workers=max_workers,
+        mp_context=mp_context,
+        initializer=limit_blas_threads,
+        max_tasks_per_child=max_tasks_per_child,
     )
 
 

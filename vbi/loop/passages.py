@@ -12,6 +12,7 @@ import dataclasses
 import multiprocessing
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 
 import pandas as pd
@@ -25,6 +26,12 @@ from vbi.sensor_effects import SensorsConfig, apply_sensor_effects
 from vbi.simulate import simulate
 from vbi.validation import check_runnable
 from vbi.worker_threads import process_pool
+
+#: simulations per worker process before the pool is replaced by fresh processes: pydrake
+#: keeps every Python LeafSystem alive after its Diagram is gone (RobotLocomotion/drake#22515),
+#: and with it the bridge's modal model, some 3-70 MB per run of a span line; a loop of a
+#: thousand runs grew a worker to 10 GB
+RECYCLE_SIMULATIONS = 40
 
 
 class PassageSimulationError(RuntimeError):
@@ -82,6 +89,7 @@ class PassageSimulator:
         self.accepted: list[dict] = [{} for _ in dataset.passages]
         self._cache: dict[str, pd.DataFrame] = {}
         self._pool: ProcessPoolExecutor | None = None
+        self._pool_runs = 0  # simulations the current pool has run
 
     def scenario_for(self, job: Job) -> Scenario:
         """The resolved scenario of ``job``: the passage's overrides, the accepted effects'
@@ -136,12 +144,9 @@ class PassageSimulator:
         if todo:
             items = list(todo.items())
             if self.workers > 1 and len(items) > 1:
-                pool = self._executor()
-                futures = [pool.submit(_simulate_columns, s, self.columns) for _, (_, s) in items]
-                outcomes = [
-                    self._outcome(f.result, j)
-                    for f, (_, (j, _)) in zip(futures, items, strict=True)
-                ]
+                if self._pool_runs >= RECYCLE_SIMULATIONS * self.workers:
+                    self.close()  # fresh workers (forked from this process: instant)
+                outcomes = self._in_pool(items)
             else:
                 outcomes = [
                     self._outcome(lambda s=s: _simulate_columns(s, self.columns), j)
@@ -152,9 +157,33 @@ class PassageSimulator:
             self.simulations += len(items)
         return [self._cache[k] for k in keys]
 
+    def _in_pool(self, items: list) -> list[pd.DataFrame]:
+        """Simulate ``items`` (key, (job, scenario)) in the worker processes; a pool broken by
+        a worker's death (killed for memory, say) is replaced and the batch run once more."""
+        for attempt in (1, 2):
+            pool = self._executor()
+            self._pool_runs += len(items)
+            futures = [pool.submit(_simulate_columns, s, self.columns) for _, (_, s) in items]
+            try:
+                return [
+                    self._outcome(f.result, j)
+                    for f, (_, (j, _)) in zip(futures, items, strict=True)
+                ]
+            except BrokenProcessPool:
+                self._pool = None  # its processes are gone: no shutdown
+                self._pool_runs = 0
+                if attempt == 2:
+                    raise PassageSimulationError(
+                        "the worker processes died twice on the same batch (out of memory?): "
+                        "run with fewer workers"
+                    ) from None
+        raise AssertionError("unreachable")
+
     def _outcome(self, get: Callable[[], pd.DataFrame], job: Job) -> pd.DataFrame:
         try:
             return get()
+        except BrokenProcessPool:
+            raise
         except Exception as exc:  # noqa: BLE001 - named and re-raised for the report
             file = self.dataset.passages[job.index].file
             extra = dict(job.overrides)
@@ -176,3 +205,4 @@ class PassageSimulator:
         if self._pool is not None:
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
+            self._pool_runs = 0

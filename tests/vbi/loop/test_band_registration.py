@@ -15,7 +15,7 @@ from vbi.loop.band import LOWPASS_ORDER, lowpass, noise_levels
 from vbi.loop.dataset import Channel, DatasetError, load_dataset, write_dataset
 from vbi.loop.driver import run_loop
 from vbi.loop.registration import model_on_times, register
-from vbi.loop.synthetic import MOVING_FORCE_CHANNELS
+from vbi.loop.synthetic import MOVING_FORCE_CHANNELS, moving_force_scenario
 from vbi.loop.synthetic import shifted_moving_force_dataset as shifted_dataset
 
 FS = 1024.0
@@ -215,3 +215,31 @@ def test_a_strain_gauge_gain_is_bounded_by_its_calibration(tmp_path):
     )
     (root / "dataset.toml").write_text(text)
     assert load_dataset(root).channel("x").gain_tolerance == 0.02
+
+
+def test_worker_processes_are_replaced_and_results_kept(tmp_path, monkeypatch):
+    # pydrake keeps Python LeafSystems alive (RobotLocomotion/drake#22515): the simulator
+    # replaces its worker processes after RECYCLE_SIMULATIONS per worker; the results of the
+    # fresh workers are those of the first (the same deterministic runs)
+    import os
+
+    import vbi.loop.passages as passages
+    from vbi.scenario import load_scenario
+
+    monkeypatch.setattr(passages, "RECYCLE_SIMULATIONS", 1)
+    fast = moving_force_scenario()
+    fast["simulation"]["integrator"] = "exponential_rk4"  # the exact route: sub-second runs
+    root = shifted_dataset(tmp_path / "ds", (0.0, 0.0), speeds_kmh=(60.0, 72.0), scenario=fast)
+    ds = load_dataset(root)
+    sim = passages.PassageSimulator(load_scenario(ds.scenario), ds, workers=2)
+    damped = (("bridge.damping_ratio", 0.03),)
+    try:
+        first = sim.run([passages.Job(0), passages.Job(1, damped)])
+        pids = set(sim._pool.submit(os.getpid).result() for _ in range(4))
+        again = sim.run([passages.Job(1), passages.Job(0, damped), passages.Job(1, damped)])
+        new = set(sim._pool.submit(os.getpid).result() for _ in range(4))
+    finally:
+        sim.close()
+    assert pids.isdisjoint(new)  # the pool was replaced before the second batch
+    assert sim.simulations == 4  # passage 1 damped again from the cache
+    pd.testing.assert_frame_equal(again[2], first[1])

@@ -44,7 +44,7 @@ def test_the_default_explicit_step_is_the_longest_stable_one_of_the_series(n_mod
 FAMILIES = {
     # family: (the [vehicle] table, duration [s], the defaults written out)
     "linear": ({"kind": "sprung_mass"}, 0.2, ("exponential_rk4", 1e-3)),
-    "moving_force": ({"kind": "moving_force", "loads_N": [1e5]}, 0.2, ("radau3", 1e-3)),
+    "moving_force": ({"kind": "moving_force", "loads_N": [1e5]}, 0.2, ("exponential_rk4", 1e-3)),
     "multibody": ({"kind": "bogie_3d"}, 0.03, ("runge_kutta3", 1e-4)),
 }
 
@@ -75,7 +75,7 @@ def test_validate_runs_a_bare_scenario_and_keys_shows_the_defaults(tmp_path, cap
     assert "defaults of integrator and time_step_s by vehicle.kind" in out
     for kind, default in (
         ("sprung_mass", "'exponential_rk4' at 0.001 s"),
-        ("moving_force", "'radau3' at 0.001 s"),
+        ("moving_force", "'exponential_rk4' at 0.001 s"),
         ("bogie_3d", "'runge_kutta3' at 0.0001 s"),
     ):
         assert re.search(rf"^ +{kind} +{default}$", out, re.M), kind

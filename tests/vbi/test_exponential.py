@@ -93,11 +93,13 @@ def test_step_is_shortened_to_fill_the_output_period():
     assert list(exp.data.columns) == list(rk.data.columns)
 
 
-def test_exponential_rk4_is_for_linear_vehicles_only():
+def test_newmark_is_for_linear_vehicles_only():
+    # exponential_rk4 runs the moving force exactly (tests/vbi/test_moving_force_route.py);
+    # Newmark's contact iteration needs the fused linear vehicle
     sc = load_scenario(EXAMPLES / "moving_force.toml").replace(
-        **{"simulation.integrator": "exponential_rk4"}
+        **{"simulation.integrator": "newmark"}
     )
-    with pytest.raises(ScenarioError, match="exponential_rk4.*moving_force"):
+    with pytest.raises(ScenarioError, match="newmark.*moving_force"):
         simulate(scenario=sc)
 
 

@@ -28,8 +28,8 @@ _RADAU = '[simulation]\nintegrator = "radau3"\n'
 #: of vbi.validation name (integrator, sensors, stability, steps, vehicle start, bridge sensors,
 #: profile extent, a 3D vehicle's alignment, accuracy)
 BAD = {
-    "exponential_on_moving_force": (
-        '[simulation]\nintegrator = "exponential_rk4"\n'
+    "newmark_on_moving_force": (
+        '[simulation]\nintegrator = "newmark"\n'
         + _BRIDGE
         + '[vehicle]\nkind = "moving_force"\nloads_N = [1e5]\n',
         "vehicle.kind = 'moving_force' needs a Drake integrator",

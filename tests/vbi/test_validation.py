@@ -173,16 +173,16 @@ def _forbid_builds(monkeypatch):
 
 
 def test_validate_and_run_refuse_the_same_scenarios_before_any_build(tmp_path, monkeypatch, capsys):
-    # two checks that ran only after the build (issue 22): the exponential integrator on a
-    # kind that is not linear, and a [sensors] column the run does not log
+    # two checks that ran only after the build (issue 22): Newmark (the fused system's
+    # integrator) on a kind that is not linear, and a [sensors] column the run does not log
     _forbid_builds(monkeypatch)
     cases = {
         "exponential": (
             {
-                "simulation": {"integrator": "exponential_rk4"},
+                "simulation": {"integrator": "newmark"},
                 "vehicle": {"kind": "moving_force", "loads_N": [1e5]},
             },
-            r"simulation.integrator = 'exponential_rk4' integrates a linear vehicle.*"
+            r"simulation.integrator = 'newmark' integrates a linear vehicle.*"
             r"vehicle.kind = 'moving_force' needs a Drake integrator",
         ),
         "sensors": (

@@ -31,7 +31,7 @@ from vbi.worker_threads import process_pool
 #: keeps every Python LeafSystem alive after its Diagram is gone (RobotLocomotion/drake#22515),
 #: and with it the bridge's modal model, some 3-70 MB per run of a span line; a loop of a
 #: thousand runs grew a worker to 10 GB
-RECYCLE_SIMULATIONS = 40
+RECYCLE_SIMULATIONS = 20
 
 
 class PassageSimulationError(RuntimeError):

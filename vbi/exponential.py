@@ -291,6 +291,18 @@ class ExponentialStepper:
         return out
 
 
+def sample_grid(
+    t0: float, duration_s: float, output_rate_hz: float, time_step_s: float
+) -> tuple[float, int, float, int]:
+    """The output period [s], the steps per sample, the step [s] (``time_step_s`` shortened
+    so that whole steps fill one period) and the number of samples after ``t0`` up to
+    ``duration_s``: the samples :func:`vbi.simulate.run` logs with a Drake integrator."""
+    period = 1.0 / output_rate_hz
+    per_sample = max(1, int(np.ceil(period / time_step_s - 1e-9)))
+    n_samples = int(np.floor((duration_s - t0) / period + 1e-9))
+    return period, per_sample, period / per_sample, n_samples
+
+
 @dataclass
 class ExponentialRun:
     """What :func:`run_exponential` returns."""
@@ -332,11 +344,8 @@ def run_exponential(
             f"vertical bridge (vehicle.kind = 'linear', 'sprung_mass', ...); this model's "
             f"vehicle is {type(model.vehicle).__name__}: use a Drake integrator"
         )
-    period = 1.0 / output_rate_hz
-    per_sample = max(1, int(np.ceil(period / time_step_s - 1e-9)))
-    h = period / per_sample
     t0 = context.get_time()
-    n_samples = int(np.floor((duration_s - t0) / period + 1e-9))
+    period, per_sample, h, n_samples = sample_grid(t0, duration_s, output_rate_hz, time_step_s)
     sub = system.GetMyMutableContextFromRoot(context)
     v = system.speed(sub)
     sim = model.scenario.simulation

@@ -40,7 +40,7 @@ from collections.abc import Callable
 import numpy as np
 
 from bridges.modal_model import ModalModel, SineModeShapes
-from vbi.exponential import BLOCK_STEPS, ExponentialRun, KrogstadCoefficients
+from vbi.exponential import BLOCK_STEPS, ExponentialRun, KrogstadCoefficients, sample_grid
 from vbi.systems.modal_bridge import ModalBridge
 from vbi.systems.moving_loads import MovingLoads
 
@@ -190,11 +190,8 @@ def run_moving_force(
             "run_moving_force integrates vehicle.kind = 'moving_force' on a vertical modal bridge"
         )
     bridge, loads = model.bridge, model.vehicle
-    period = 1.0 / output_rate_hz
-    per_sample = max(1, int(np.ceil(period / time_step_s - 1e-9)))
-    h = period / per_sample
     t0 = context.get_time()
-    n_samples = int(np.floor((duration_s - t0) / period + 1e-9))
+    period, per_sample, h, n_samples = sample_grid(t0, duration_s, output_rate_hz, time_step_s)
     sub = bridge.GetMyMutableContextFromRoot(context)
     x0 = sub.get_continuous_state_vector().CopyToVector()
     stepper = PrescribedForceStepper(bridge, loads)

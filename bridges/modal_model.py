@@ -92,8 +92,8 @@ class TabulatedModeShapes:
     is off the bridge: the shapes ramp linearly from their end values to zero over
     ``taper_m`` (a transition onto rigid ground, so that a deck whose ends move, e.g. girders
     hung from flexible pier caps, gives the wheel no step; a line model uses the length of a
-    rigid approach span hinged on the end cap, :class:`bridges.running_sampler.
-    RunningSurfaceSampler`), and are zero beyond.
+    rigid approach span hinged on the end cap,
+    :class:`bridges.running_sampler.RunningSurfaceSampler`), and are zero beyond.
 
     Attributes
     ----------
@@ -370,9 +370,9 @@ class ModalModel:
         layers, :mod:`bridges.slab_track`: the rail), the shapes the contacts see and load
         (:attr:`contact_vertical`); ``None``: the deck (:attr:`vertical`).
     sensor_layers : dict[str, ModeShapes]
-        Sensors that read another layer than the deck (a rail or a slab, :mod:`bridges.
-        slab_track`): sensor name -> the shapes it reads (:meth:`sensor_rows`); the others
-        read :attr:`vertical`.
+        Sensors that read another layer than the deck (a rail or a slab,
+        :mod:`bridges.slab_track`): sensor name -> the shapes it reads (:meth:`sensor_rows`); the
+        others read :attr:`vertical`.
     """
 
     frequencies_hz: np.ndarray

@@ -85,7 +85,7 @@ class LineModalModel(ModalModel):
     contact_lines : dict of str to TabulatedModeShapes
         ``"<line>.<vertical|lateral>"`` (e.g. ``"guide_left.lateral"``): motion of the contact
         point of each tyre line along the track-frame direction [m per unit q], on the same
-        stations as :attr:`vertical`.
+        stations as ``vertical``.
     """
 
     contact_lines: dict[str, TabulatedModeShapes] = field(default_factory=dict)
@@ -101,7 +101,7 @@ class LineModalModel(ModalModel):
 class RunningSurfaceSampler:
     """Sample mode shapes of a line model along its running surface.
 
-    The instance is a :data:`bridges.cms_result.Sampler` (``sampler(shapes)`` returns
+    The instance is a ``bridges.cms_result.Sampler`` (``sampler(shapes)`` returns
     ``{"vertical" | "lateral" | "torsion": (s [m], values (n_stations, n_modes))}``), so it
     also works with :meth:`bridges.cms_result.ReducedModel.modal_model`.
 
@@ -181,7 +181,7 @@ class RunningSurfaceSampler:
     def tabulate(self, values: np.ndarray) -> TabulatedModeShapes:
         """Interpolable shapes from station values (n_stations, n_modes).
 
-        Beyond the line's ends the shapes ramp linearly to zero over :attr:`approach_m`, the
+        Beyond the line's ends the shapes ramp linearly to zero over ``approach_m``, the
         length of an end span: the line continues onto a rigid approach span hinged on the
         end pier's cap and on fixed ground at its far end, so the running surface there
         follows the cap's motion with a linear decay (no kink where a tyre leaves the line).

@@ -14,9 +14,9 @@ end rotations of the two spans (0 a hinge: the spans are simply supported; ``inf
 continuous beam). Springs given as fixity factors ``f`` in [0, 1] use the fixity factor of
 Monforton and Wu [1], ``f = 1 / (1 + 3 EI / (k L))``, that is ``k = 3 EI f / (L (1 - f))``
 (:func:`fixity_stiffness`): 0 free, 1 rigid; ``L`` the span at an end support and the mean of
-the two spans at an interior one (the scenario's fixity keys, :func:`vbi.scenario_parts.
-build_span_line`). The all-zero line (rigid vertical supports, no rotational springs) is the
-line of independent simply supported spans.
+the two spans at an interior one (the scenario's fixity keys,
+:func:`vbi.scenario_parts.build_span_line`). The all-zero line (rigid vertical supports, no
+rotational springs) is the line of independent simply supported spans.
 
 Reduction: the lowest ``n_modes`` modes of ``K phi = omega^2 M phi`` (consistent mass), scaled
 to a unit largest deflection, with modal masses ``phi^T M phi``. Their shapes are tabulated on

@@ -1,10 +1,10 @@
 """Run a study: its cases in this process, in local worker processes, or on a Dask cluster.
 
-:func:`run_study` resolves and checks every case first (:func:`studies.sweep_cases.
-resolve_cases`: a bad value stops the study before the first simulation), reuses every case
-already in the folder (:func:`studies.sweep_store.read_case`, by scenario hash), records the
-cases that cannot run (:func:`vbi.validation.check_runnable`) as failed without simulating,
-and computes the others with :func:`compute_case`:
+:func:`run_study` resolves and checks every case first (
+:func:`studies.sweep_cases.resolve_cases`: a bad value stops the study before the first
+simulation), reuses every case already in the folder (:func:`studies.sweep_store.read_case`, by
+scenario hash), records the cases that cannot run (:func:`vbi.validation.check_runnable`) as failed
+without simulating, and computes the others with :func:`compute_case`:
 
 - ``serial`` (default): one after another in this process;
 - ``processes``: a :class:`concurrent.futures.ProcessPoolExecutor` of ``workers`` processes

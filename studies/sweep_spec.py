@@ -102,7 +102,7 @@ class Study:
     templated : dict
         The ``[set]`` overrides that name a study variable (``"${name}"``), applied per case.
     design : str
-        One of :data:`DESIGNS`.
+        One of ``DESIGNS``.
     parameters : tuple of Parameter
         The swept keys, in the file's order.
     summary : tuple of str

@@ -151,22 +151,35 @@ def _cmd_examples(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_keys(args: argparse.Namespace) -> int:
+def key_tables() -> dict[str, type]:
+    """Every table ``vbi keys`` lists, by its heading, with its checked dataclass.
+
+    The scenario's tables (``vbi.scenario.TABLES``), ``[vehicle.parameters]`` once per
+    registered kind and ``[track.slab]``; ``vbi keys`` and the documentation's key reference
+    (``docs/gen_keys.py``) both read this one list.
+    """
     # lazy: the subcommands import drake and the package on demand (fast --help, psd)
     from bridges.slab_track import SlabTrackParameters
     from vbi import kinds
-    from vbi.config import table_doc
     from vbi.scenario import TABLES
+
+    tables = dict(TABLES)
+    for name in kinds.kind_names():
+        tables[f"vehicle.parameters  (kind = {name!r})"] = kinds.get_kind(name).parameters
+    tables["track.slab  (track.kind = 'slab_on_elastic_layers')"] = SlabTrackParameters
+    return tables
+
+
+def _cmd_keys(args: argparse.Namespace) -> int:
+    # lazy: the subcommands import drake and the package on demand (fast --help, psd)
+    from vbi import kinds
+    from vbi.config import table_doc
 
     print("vehicle kinds (vehicle.kind):")
     for name in kinds.kind_names():
         print(f"  {name:30s} {kinds.get_kind(name).description}")
     print()
-    tables = dict(TABLES)
-    for name in kinds.kind_names():
-        tables[f"vehicle.parameters  (kind = {name!r})"] = kinds.get_kind(name).parameters
-    tables["track.slab  (track.kind = 'slab_on_elastic_layers')"] = SlabTrackParameters
-    for name, cls in tables.items():
+    for name, cls in key_tables().items():
         if not table_doc(cls):
             continue
         print(f"[{name}]")
@@ -178,23 +191,40 @@ def _cmd_keys(args: argparse.Namespace) -> int:
     return 0
 
 
-def _print_integration_defaults() -> None:
+def integration_defaults() -> tuple[str, list[tuple[str, str, float]]]:
+    """The resolved defaults of ``simulation.integrator`` and ``time_step_s`` per vehicle kind.
+
+    Returns
+    -------
+    bridge : str
+        The default bridge they hold for (modes and span).
+    rows : list of (str, str, float)
+        Kind name, its default integrator, the default step [s] on that bridge
+        (:func:`vbi.run_plan.default_time_step`).
+    """
     # lazy: the subcommands import drake and the package on demand (fast --help, psd)
-    """The resolved defaults of simulation.integrator and time_step_s, per vehicle kind, on
-    the default bridge (:func:`vbi.run_plan.default_time_step`)."""
     from vbi import kinds
     from vbi.run_plan import analytic_modal, default_time_step
     from vbi.scenario import Scenario
 
     base = Scenario()
     modal = analytic_modal(base, True)
-    print(
-        f"  defaults of integrator and time_step_s by vehicle.kind, on the default bridge "
-        f"({base.bridge.n_modes} modes of a {base.bridge.spans_m[0]:g} m span):"
-    )
+    rows = []
     for name in kinds.kind_names():
         integrator = kinds.get_kind(name).default_integrator
-        step = default_time_step(integrator, base.simulation.fixed_step, modal)
+        rows.append(
+            (name, integrator, default_time_step(integrator, base.simulation.fixed_step, modal))
+        )
+    return f"{base.bridge.n_modes} modes of a {base.bridge.spans_m[0]:g} m span", rows
+
+
+def _print_integration_defaults() -> None:
+    bridge, rows = integration_defaults()
+    print(
+        "  defaults of integrator and time_step_s by vehicle.kind, on the default bridge "
+        f"({bridge}):"
+    )
+    for name, integrator, step in rows:
         print(f"    {name:28s} {integrator!r} at {step:g} s")
 
 

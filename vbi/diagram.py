@@ -339,8 +339,8 @@ def bridge_summary(
     """The bridge's summary quantities at its mid-span sensors (the spans' own
     ``span<k>_midspan``, and any sensor named ``midspan`` or ``<name>_midspan``), those that
     come first in a summary and those that come last: the least and largest deflection and
-    the largest |acceleration|; then the largest |lateral deflection| and the largest
-    |acceleration| and |lateral acceleration| low-passed at
+    the largest ``|acceleration|``; then the largest ``|lateral deflection|`` and the largest
+    ``|acceleration|`` and ``|lateral acceleration|`` low-passed at
     :data:`~vbi.signals.BRIDGE_ACCELERATION_CUTOFF_HZ` (seed 003's bridge quantities). Columns of
     :func:`bridge_columns`."""
     mid = [k for k in sensor_names if f"_{k}".endswith("_midspan")]

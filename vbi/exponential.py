@@ -1,7 +1,7 @@
 """Exponential Runge-Kutta integration of the vertical VBI: bridge modes exact, vehicle explicit.
 
 The coupled equations of :class:`~vbi.systems.vertical_vbi.VerticalVbi` are split per
-coordinate into a linear part ``L`` and the rest ``N``:
+coordinate into a linear part ``L`` and the rest ``N``::
 
     y = (x, x')  for every coordinate x (vehicle DOF u_i or bridge mode q_n)
     y' = L y + N(t, y),   L = [[0, 1], [-omega_n^2, -2 zeta_n omega_n]] per mode,
@@ -12,7 +12,7 @@ coordinate into a linear part ``L`` and the rest ``N``:
 The stiff part (a 100-mode beam reaches 41 kHz) is the uncoupled modal oscillators, which
 ``L`` integrates exactly; ``N`` (the vehicle and the contact forces) is smooth and slow
 (vehicle modes of a few Hz, contacts up to about 200 Hz). Krogstad's fourth-order
-exponential Runge-Kutta method [1]_ (tableau in [2]_, Sect. 2.3):
+exponential Runge-Kutta method [1]_ (tableau in [2]_, Sect. 2.3)::
 
     U_2 = e^{hL/2} y + h a_21 N_1,            a_21 = phi_1(hL/2) / 2
     U_3 = e^{hL/2} y + h (a_31 N_1 + a_32 N_2), a_31 = phi_1(hL/2)/2 - phi_2(hL/2),

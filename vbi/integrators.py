@@ -83,7 +83,7 @@ def step_amplification(
     Parameters
     ----------
     integrator : str
-        A name of :data:`INTEGRATORS`.
+        A name of ``INTEGRATORS``.
     omega_rad_s : ndarray
         Undamped circular frequencies w [rad/s].
     zeta : ndarray

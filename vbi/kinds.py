@@ -3,7 +3,7 @@
 The scenario schema (:mod:`vbi.scenario`), the Diagram assembly (:mod:`vbi.diagram`),
 ``vbi keys`` and the CLI read this registry instead of listing kinds. A new kind is a
 :class:`~vbi.systems.vehicle_kind.VehicleKind` in its own module under ``vehicles/`` plus one
-line in :data:`_BUILT_IN` (or, from outside the package, a call of :func:`register`).
+line in ``_BUILT_IN`` (or, from outside the package, a call of :func:`register`).
 """
 
 from __future__ import annotations

@@ -33,7 +33,7 @@ class Result:
     summary : dict
         The quantities the bridge and the vehicle kind declare
         (``bridge_midspan_min_displacement_m``, ``vehicle_max_abs_acceleration_mps2``...:
-        :func:`summarize`) and, per column, ``<column>:max``, ``:min``, ``:peak`` (max |x|),
+        :func:`summarize`) and, per column, ``<column>:max``, ``:min``, ``:peak`` (``max |x|``),
         ``:rms``.
     stats : dict
         Wall time, real-time factor, steps and derivative evaluations of the run.
@@ -143,7 +143,7 @@ def summarize(data: pd.DataFrame, model: CoupledModel | None = None) -> dict[str
     order, with the kind's derived quantities (:attr:`VehicleKind.summary`) after the bridge's
     first group; nothing is inferred from column names. A quantity whose columns the table
     does not hold is left out. Then, per column, ``<column>:max``, ``:min``, ``:peak``
-    (max |x|) and ``:rms``.
+    (``max |x|``) and ``:rms``.
     """
     out: dict[str, float] = {}
     if model is not None:

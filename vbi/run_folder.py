@@ -174,7 +174,7 @@ class RunFolder:
         return self._tmp
 
     def commit(self) -> Path:
-        """Publish the temporary folder under :attr:`final` (atomically) and return it."""
+        """Publish the temporary folder under ``final`` (atomically) and return it."""
         tmp = self.path
         self._check_final()  # nothing appeared in the way meanwhile
         _fsync_tree(tmp)
@@ -196,7 +196,7 @@ class RunFolder:
         return final
 
     def discard(self) -> None:
-        """Remove the temporary folder; :attr:`final` is left as it was."""
+        """Remove the temporary folder; ``final`` is left as it was."""
         if self._tmp is not None:
             shutil.rmtree(self._tmp, ignore_errors=True)
             self._tmp = None

@@ -24,7 +24,7 @@ context: ``R = Rz(yaw) Rx(roll) Ry(pitch)``, ``a_Bo = (X'', Y'', Z'')``,
 ``omega = yaw' Z + roll' c0 + pitch' c1`` and
 ``alpha = yaw'' Z + roll'' c0 + pitch'' c1 + roll' c0' + pitch' c1'`` with the roll axis
 ``c0 = Rz x`` and the pitch axis ``c1 = Rz Rx y``. When every sensor body is such a chain the
-whole output is one compiled call (:func:`chain_point_accelerations`, numba), about ten times
+whole output is one compiled call (``chain_point_accelerations``, numba), about ten times
 less than the plant queries; a test checks it against them.
 """
 

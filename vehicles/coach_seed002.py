@@ -252,7 +252,7 @@ def _springs(n: int, pairs: list[tuple[float, np.ndarray]]) -> np.ndarray:
 def coach_seed002_vertical(p: CoachParameters) -> CoachVerticalModel:
     """The 17-DOF vertical model of seed 002 (Figure 3) as a :class:`LinearVehicleModel`.
 
-    DOFs :data:`VERTICAL_DOFS`; eight contacts (``wheelset1_left``, ``wheelset1_right``, ...)
+    DOFs ``VERTICAL_DOFS``; eight contacts (``wheelset1_left``, ``wheelset1_right``, ...)
     with the Hertz law of the wheel radius (seed 004 eq 1 / Zhai 2020 eq 2.43), offsets
     behind wheelset 1 from seed 002 Table 1.
     """
@@ -312,7 +312,7 @@ def coach_seed002_vertical(p: CoachParameters) -> CoachVerticalModel:
 
 
 def coach_lateral(p: CoachParameters):
-    """The 9-DOF lateral model (:data:`LATERAL_DOFS`) with the wheelsets as inputs.
+    """The 9-DOF lateral model (``LATERAL_DOFS``) with the wheelsets as inputs.
 
     Each wheelset follows the track's alignment (rigid wheel-rail contact in the lateral
     direction, no creep: the assumption seed 002 sec. 7 states for its FE model) and acts on

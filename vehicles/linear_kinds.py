@@ -444,7 +444,7 @@ def _linear_summary(model: LinearVehicleModel) -> tuple[SummaryQuantity, ...]:
 
 def with_sensors(model: LinearVehicleModel, params) -> LinearVehicleModel:
     """``model`` with the point sensors of ``params.sensors`` (the
-    :class:`~vehicles.linear_models.LinearVehicleParameters` key), checked against its DOFs."""
+    :class:`~vehicles.linear_effects.LinearEffectParameters` key), checked against its DOFs."""
     sensors = getattr(params, "sensors", None)
     if not sensors:
         return model

@@ -82,7 +82,7 @@ class StraddleCarDesign:
     fiala : FialaParameters
         Side forces of the driving tyres.
     driving_tyre_static_load_N : callable
-        ``g -> `` the static load of one driving tyre [N].
+        Gravity [m/s^2] to the static load of one driving tyre [N].
     add_suspension : callable
         Adds the suspension elements between car body and bogies to :class:`CarBodies`.
     """
@@ -165,8 +165,8 @@ def add_designed_car(
     start_m : float
         Arc length of the car body's CoM at ``t = 0`` [m].
     tyre_model : str
-        ``"linear"``, ``"fiala"`` or ``"iwtcm"`` (:func:`vehicles.straddle_bogie.
-        straddle_tyre_laws`).
+        ``"linear"``, ``"fiala"`` or ``"iwtcm"`` (
+        :func:`vehicles.straddle_bogie.straddle_tyre_laws`).
     radial_stiffness_N_per_m : float, optional
         Driving-tyre radial stiffness [N/m] (default ``d.driving_stiffness_N_per_m``).
     irregularity : TrackIrregularity, optional

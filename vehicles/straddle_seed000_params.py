@@ -4,11 +4,11 @@ Seed 000 (sec. 3, Figure 2, eqs 13-25, Table 1) names the parameters of the car 
 values. The vertical values (masses, pitch inertias, ``s_b``, ``s_D``, ``K_D``, ``C_D``,
 ``K_S``, ``C_S``, ``C_V``, ``a``) are those of the vertical model
 :class:`vehicles.straddle_seed000_vertical.StraddleSeed000Parameters`: their defaults and
-documentation are read from its fields (one parameter source), and :meth:`Seed000Parameters.
-vertical` gives the vertical model of the same car. Every other value (roll and yaw inertias,
-lateral spans and heights, the lateral stiffnesses, the guide and stabilizing tyres, the slip
-parameters of the driving tyres) is an estimate, marked ``"estimate: why"`` in its
-``source``.
+documentation are read from its fields (one parameter source), and
+:meth:`Seed000Parameters.vertical` gives the vertical model of the same car. Every other value
+(roll and yaw inertias, lateral spans and heights, the lateral stiffnesses, the guide and
+stabilizing tyres, the slip parameters of the driving tyres) is an estimate, marked ``"estimate:
+why"`` in its ``source``.
 
 Layout (seed 000 Table 1 names, bogie frame: origin at its CoM, ``x`` forward, ``y`` left,
 ``z`` up; the design pose before the static sag):

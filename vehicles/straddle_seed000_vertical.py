@@ -157,7 +157,7 @@ def _point(base: int, x: float) -> np.ndarray:
 
 
 def straddle_seed000_vertical(p: StraddleSeed000Parameters) -> LinearVehicleModel:
-    """The 6-DOF vertical model (:data:`DOFS`) as a :class:`LinearVehicleModel`.
+    """The 6-DOF vertical model (``DOFS``) as a :class:`LinearVehicleModel`.
 
     Secondary: per bogie, two air springs and two shock absorbers between the bogie centre and
     the car-body floor above it (``2 K_S``, ``2 (C_S + C_V sin a)``). Contacts: the four axles

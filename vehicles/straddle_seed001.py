@@ -158,7 +158,7 @@ def add_seed001_car(
 
 def dof_indices(car: StraddleCar) -> np.ndarray:
     """Velocity indices of seed 001's 15 DOFs in Table 1 order (:data:`BODIES` x
-    :data:`MOTIONS`): the chains' joints Y, Z, roll, pitch, yaw of each body."""
+    ``MOTIONS``): the chains' joints Y, Z, roll, pitch, yaw of each body."""
     pick = (1, 2, 4, 5, 3)  # chain order X, Y, Z, yaw, roll, pitch
     chains = [car.bodies.car_body_joints, *car.bodies.bogie_joints]
     return np.array([chains[b][j].velocity_start() for b in range(3) for j in pick])

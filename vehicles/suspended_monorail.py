@@ -16,7 +16,7 @@ This module is the public face of the model; the parts live in
 
 * :mod:`vehicles.suspended_monorail_bodies`: inertias, offset frames, six-joint chains;
 * :mod:`vehicles.suspended_monorail_layout`: :class:`CarHandles`, :class:`TrainLayout`,
-  :data:`ENDS`, :data:`KINDS`;
+  :data:`ENDS`, ``KINDS``;
 * :mod:`vehicles.suspended_monorail_suspension`: bolsters on air springs, traction rods,
   couplers;
 * :mod:`vehicles.suspended_monorail_four_link`: the articulated four-link suspension (hangers,
@@ -27,7 +27,7 @@ This module is the public face of the model; the parts live in
 * :mod:`vehicles.suspended_monorail_initial_state`: design pose, travel velocity and static
   equilibrium of a train in a context;
 * :mod:`vehicles.suspended_monorail_train`: :func:`add_train`, its handles
-  (:class:`SuspendedMonorailTrain`) and :func:`connect_bridge`.
+  (:class:`SuspendedMonorailTrain`) and :func:`~vehicles.suspended_monorail_train.connect_bridge`.
 
 The names in ``__all__`` (the public API before the split) are importable from here.
 

@@ -125,7 +125,7 @@ def build_train_plant(
 
     All joint positions are zero at the design position with unloaded tyres, except the
     floating chains (world poses, set by
-    :meth:`~vehicles.suspended_monorail.SuspendedMonorailTrain.set_pose_on_track`).
+    :meth:`~vehicles.suspended_monorail_initial_state.TrainInitialState.set_pose_on_track`).
     The vertical air springs are levelled: their nominal length carries the static load of the
     ``load`` case at zero joint position. ``hangers`` is one of
     :data:`~vehicles.suspended_monorail_four_link.HANGER_MODELS` (rigid bodies on pins, 40 DOF

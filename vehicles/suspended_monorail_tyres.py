@@ -5,7 +5,7 @@ flanges inside the box girder) and the four preloaded guide tyres (on the inner 
 :func:`vehicles.bogie3d.tyre_set`, with the laws of :func:`vehicles.bogie3d.tyre_laws`.
 
 Tyre order: per bogie (car 1 front, car 1 rear, car 2 front, ...) the eight tyres of
-:data:`vehicles.bogie3d.TYRE_NAMES`, prefixed ``car{c}_{front|rear}_``.
+``vehicles.bogie3d.TYRE_NAMES``, prefixed ``car{c}_{front|rear}_``.
 
 References
 ----------

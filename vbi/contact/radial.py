@@ -154,9 +154,9 @@ def tabulated_force(
     """Tabulated force-deflection law with a linear damper, ``F = F_tab(d) + c d_rate``.
 
     ``F_tab`` interpolates the table linearly; outside the table it continues the first or the
-    last segment linearly (Chrono's ``FialaTire`` vertical table [3]_ uses the slope of the last
-    segment beyond the maximum deflection). The table should contain the point ``(0, 0)`` so that
-    the force vanishes at touch-down; one table is shared by all contacts.
+    last segment linearly (Chrono's ``FialaTire`` vertical table, module reference [3], uses the
+    slope of the last segment beyond the maximum deflection). The table should contain the point
+    ``(0, 0)`` so that the force vanishes at touch-down; one table is shared by all contacts.
 
     Parameters
     ----------

@@ -1,16 +1,16 @@
 """The tyre laws and the six-joint chain kinematics, written once for numpy and for numba.
 
 Each function here is plain arithmetic on its arguments with numpy's element-wise functions
-(``np.abs``, ``np.maximum``, ``np.hypot``, ...) and :func:`where` for every choice, so the same
+(``np.abs``, ``np.maximum``, ``np.hypot``, ...) and ``where`` for every choice, so the same
 source serves two callers:
 
 * numpy, on arrays with one entry per tyre or body (:func:`vbi.contact.fiala.fiala_forces`,
   :func:`vbi.contact.radial.polynomial_force`, the numpy paths of
   :class:`~vbi.systems.carriers.FloatingChainCarriers` and
-  :class:`~vbi.systems.tyre_forces.TyreForces`), where :func:`where` is :func:`numpy.where`;
+  :class:`~vbi.systems.tyre_forces.TyreForces`), where ``where`` is :func:`numpy.where`;
 * numba, on the scalars of one tyre or body inside the compiled loops of
   :mod:`vbi.systems.tyre_kernels` and :mod:`vbi.sensors_3d`: :func:`compiled` returns copies of
-  these functions whose :func:`where` is a scalar select (``a if c else b``, no 0-d array), for
+  these functions whose ``where`` is a scalar select (``a if c else b``, no 0-d array), for
   numba to compile and inline.
 
 So a change of a law is made here once and both paths follow; the tests of the kernels
@@ -165,7 +165,7 @@ _COMPILED: dict[str, Any] = {}
 
 def compiled(jit) -> dict[str, Any]:
     """The functions of :data:`FORMULAS` compiled by ``jit`` (e.g. ``numba.njit(...)``), with
-    :func:`where` a scalar select, by name (built once)."""
+    ``where`` a scalar select, by name (built once)."""
     if not _COMPILED:
         scope: dict[str, Any] = dict(globals())
 

@@ -605,7 +605,7 @@ def structure_left(remaining: list[dict[str, Any]], errors: dict[str, float], le
     Parameters
     ----------
     remaining : list of dict
-        What :func:`_remaining` lists (``kind``, ``channel``: one name or several joined by
+        What ``_remaining`` lists (``kind``, ``channel``: one name or several joined by
         commas).
     errors : dict
         ``e_c`` per channel of the final model.

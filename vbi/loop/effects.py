@@ -7,24 +7,24 @@ null value, per-passage or shared) and the function that turns parameter values 
 overrides. :func:`candidates` lists them for a declared scenario, ranked first by the
 signatures of the residual (:mod:`vbi.loop.signatures`, ../shared/DESIGN.md sec. 8):
 
-=========================  ===========================================  ======================
-effect                     scenario keys                                 signature
-=========================  ===========================================  ======================
-wheel_out_of_roundness     contact.wheel_out_of_round                    lines at wheel orders
-wheel_flat                 contact.wheel_flats                           impulsive, all orders
-car_body_flexibility       vehicle.parameters.flexible_body             speed-independent line
-nonlinear_contact          contact.law = polynomial, k2                  (fit from 6 starts)
-irregularity_level         irregularity.scale                            ratio on every channel
-suspension_change          vehicle.parameters.stiffness/damping_factor   (ranked by the fit)
-bridge_properties          bridge.stiffness_factor, mass_factor, zeta    (factors: 5 starts)
-vehicle_mass               vehicle.parameters.body_mass_factor           (ranked by the fit)
-axle_loads                 vehicle.loads_N (moving forces), per passage  (ranked by the fit)
+=========================  ==============================================  ======================
+effect                     scenario keys                                   signature
+=========================  ==============================================  ======================
+wheel_out_of_roundness     contact.wheel_out_of_round                      lines at wheel orders
+wheel_flat                 contact.wheel_flats                             impulsive, all orders
+car_body_flexibility       vehicle.parameters.flexible_body                speed-independent line
+nonlinear_contact          contact.law = polynomial, k2                    (fit from 6 starts)
+irregularity_level         irregularity.scale                              ratio on every channel
+suspension_change          vehicle.parameters.stiffness/damping_factor     (ranked by the fit)
+bridge_properties          bridge.stiffness_factor, mass_factor, zeta      (factors: 5 starts)
+vehicle_mass               vehicle.parameters.body_mass_factor             (ranked by the fit)
+axle_loads                 vehicle.loads_N (moving forces), per passage    (ranked by the fit)
                            or vehicle.group_load_factors per group
-supports                   bridge.kind = span_line: support_fixity,      (fixity: 3 starts)
+supports                   bridge.kind = span_line: support_fixity,        (fixity: 3 starts)
                            continuity_fixity, support_vertical_stiffness
-load_spread                track.load_spread_m                           (ranked by the fit)
-sensor                     sensors.gain, sensors.delay_s                 ratio on one channel
-=========================  ===========================================  ======================
+load_spread                track.load_spread_m                             (ranked by the fit)
+sensor                     sensors.gain, sensors.delay_s                   ratio on one channel
+=========================  ==============================================  ======================
 
 Supports (the declared bridge a ``simply_supported`` or ``span_line`` line of spans; its
 supports switch to ``span_line``, whose all-zero line is the simply supported one, the null):

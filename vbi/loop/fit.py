@@ -21,8 +21,9 @@ The residual vector ``r``:
 
 Before any residual, measured and model alike are low-passed to the compared band
 (:mod:`vbi.loop.band`, ``[[channel]] lowpass_hz``), and in the time form each passage's model
-is shifted by its registered arrival time (:mod:`vbi.loop.registration`, :meth:`Objective.
-register`): the model is compared on the record's samples inside its run, as ``s(t - tau)``.
+is shifted by its registered arrival time (:mod:`vbi.loop.registration`,
+:meth:`Objective.register`): the model is compared on the record's samples inside its run, as ``s(t
+- tau)``.
 
 In the time form ``|r|^2`` is the pooled squared error of the report plus the noise; in the
 spectral form the report's error is computed from the same band powers without the weights.
@@ -144,7 +145,7 @@ class Objective:
             x = np.concatenate([m[c].to_numpy(dtype=float) for m in self.measured])
             power[c] = max(float(np.mean(x * x)) - self.noise[c] ** 2, 1e-30)
         self.power = power
-        #: the part of |r|^2 that sensor noise alone gives (time form)
+        #: the part of ``|r|^2`` that sensor noise alone gives (time form)
         self.noise_floor = (
             float(np.mean([self.noise[c] ** 2 / power[c] for c in self.channels]))
             if form == "time"

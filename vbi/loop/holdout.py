@@ -1,7 +1,7 @@
 """Leave-one-channel-out: the honest hold-out of the parameters fitted per passage.
 
 Leaving a passage out tests only the parameters shared by all passages (a passage's own
-parameters must be fitted on it; :func:`vbi.loop.driver._held_out`). A parameter fitted per
+parameters must be fitted on it; ``vbi.loop.driver._held_out``). A parameter fitted per
 passage, its arrival-time shift (:mod:`vbi.loop.registration`) or an effect's per-passage
 value (an axle-load factor, a wheel's phase), is tested by leaving a channel out instead: it is
 fitted on the passage's other channels and the left-out channel is scored with it.

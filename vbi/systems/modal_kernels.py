@@ -5,7 +5,7 @@ and torsional shapes of a 3D :class:`~vbi.systems.modal_bridge.ModalBridge` at e
 once per change of the contact points. In numpy that is a gather of the interval rows of all
 contacts (32 contacts x 4 coefficients x 3 directions x 65 modes), a batched matmul and a
 transposed copy: about 150 us for the suspended monorail train, the largest Python cost of
-its derivative. :func:`hermite_shapes` is the same cubic Hermite interpolant and end tapers as
+its derivative. ``hermite_shapes`` is the same cubic Hermite interpolant and end tapers as
 one compiled loop that writes the result in place (about 10 us); :func:`stacked_shapes` uses
 it when numba is there and the table's own ``evaluate`` otherwise.
 

@@ -17,7 +17,7 @@ tyre instead of under a wheel of a linear vehicle: the scenario key is the same,
 
 :class:`TyreOutOfRound` holds the deviations of all tyres as flat arrays (one row per
 deviation), evaluated in one vectorized pass (numpy path) or inside the compiled contact kernel
-(:func:`vbi.systems.tyre_kernels.contact_forces`, the same formula in its loop).
+(``vbi.systems.tyre_kernels.contact_forces``, the same formula in its loop).
 
 References
 ----------

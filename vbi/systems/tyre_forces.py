@@ -86,7 +86,7 @@ class TyreForces:
         Radius deviations of out-of-round tyres (:mod:`vbi.systems.tyre_defects`), added to
         the deflections and their rates.
     compiled : bool
-        Use :func:`vbi.systems.tyre_kernels.contact_forces` (when numba is there and the radial
+        Use ``vbi.systems.tyre_kernels.contact_forces`` (when numba is there and the radial
         laws merge into one polynomial law); ``False`` keeps the numpy reference code.
     """
 

@@ -8,16 +8,16 @@ dozen array operations on arrays of 32 elements, so the cost is the per-call ove
 (about 1 us per operation), not arithmetic. Here the same formulas are loops over the bodies
 and tyres compiled by numba: three calls per evaluation instead of about 200 numpy calls.
 
-* :func:`chain_kinematics`: origins, rotations ``R = Rz(yaw) Rx(roll) Ry(pitch)``, velocities
+* ``chain_kinematics``: origins, rotations ``R = Rz(yaw) Rx(roll) Ry(pitch)``, velocities
   and revolute axes of bodies on six-joint chains from the world;
-* :func:`contact_geometry`: from the carriers' world vectors and the track projection of the
+* ``contact_geometry``: from the carriers' world vectors and the track projection of the
   wheel centres, the normals, contact frames, levers, rigid-track deflections and their rates,
   slip velocities and arc-length rates;
-* :func:`contact_forces`: deck motion, irregularity table lookup, polynomial radial laws,
+* ``contact_forces``: deck motion, irregularity table lookup, polynomial radial laws,
   FIALA or linear slip forces, rolling resistance, the force and moment of each tyre in world
   components, their sums per carrier body, the servo of the prescribed travel, and the deck
   loads;
-* :func:`chain_generalized_force`: ``J^T [M; F]`` of the six-joint chains.
+* ``chain_generalized_force``: ``J^T [M; F]`` of the six-joint chains.
 
 The laws themselves (polynomial radial law, FIALA and linear slip, slip angle, rolling
 resistance, the chain's rotation and angular velocity) are not written here: the kernels call
@@ -277,7 +277,7 @@ def contact_forces(
     Parameters
     ----------
     fr, ref : ndarray, (14, nt), (2, nt)
-        From :func:`contact_geometry` (``ref`` with the reference height subtracted).
+        From ``contact_geometry`` (``ref`` with the reference height subtracted).
     dr_in, vxy_in : ndarray, (2, nt)
         Rigid-track deflections and rates; slip velocities.
     s, s_dot : ndarray, (nt,)

@@ -180,7 +180,7 @@ def gather_matrix(tyres: TyreSet, n_bodies: int, travel_body: int | None) -> np.
 
 
 def projection_tables(alignment: Alignment) -> tuple | None:
-    """The arguments after the guess of :func:`vbi.systems.tyre_kernels.project_on_run` for
+    """The arguments after the guess of ``vbi.systems.tyre_kernels.project_on_run`` for
     ``alignment``: its constant-curvature runs ``(lo, hi, k, s_m, x, y, cos, sin, ok)``, their
     starts, the station table and its edges, the centreline height and the nearest approach
     to a centre (``None`` if the alignment has no such tables)."""
@@ -217,7 +217,7 @@ class TyreKinematics:
     projection_tol_m : float
         ``tol_m`` of :meth:`Alignment.project`, warm-started from the previous evaluation.
     compiled : bool
-        Use :func:`vbi.systems.tyre_kernels.contact_geometry` (when numba is there); ``False``
+        Use ``vbi.systems.tyre_kernels.contact_geometry`` (when numba is there); ``False``
         keeps the numpy reference code.
     """
 

@@ -58,8 +58,8 @@ class LoggedPort:
 
 
 #: the statistics a :class:`SummaryQuantity` takes over all samples and all its columns:
-#: ``max``, ``min``, ``max_abs`` (max |x|), ``max_half_range`` (the largest half peak-to-peak
-#: ``(max - min) / 2`` of one column), ``max_abs_lowpass`` (max |x| of the columns low-passed
+#: ``max``, ``min``, ``max_abs`` (``max |x|``), ``max_half_range`` (the largest half peak-to-peak
+#: ``(max - min) / 2`` of one column), ``max_abs_lowpass`` (``max |x|`` of the columns low-passed
 #: at ``cutoff_hz``, zero phase: :func:`vbi.signals.lowpass`), ``fraction_zero`` (``1 -`` the
 #: mean of 0/1 flags: the share of samples and columns at 0, as a lifted-off contact)
 STATISTICS = ("max", "min", "max_abs", "max_half_range", "max_abs_lowpass", "fraction_zero")

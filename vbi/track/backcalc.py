@@ -187,7 +187,7 @@ def band_pass(
     The gain ``|H|^2`` of an ``order``-th order design run forward and backward (-6 dB at the
     edges, zero phase), applied to the zero-padded series by FFT: a linear convolution, whose
     ring-out beyond the ends is returned too with ``keep_tails`` (``tail`` samples before and
-    after; see :func:`_tail_samples`).
+    after; see ``_tail_samples``).
 
     Raises
     ------

@@ -4,7 +4,7 @@ Random profiles are generated from a one-sided spatial PSD (:mod:`vbi.track.psd`
 inverse-FFT random-phase method of seed 000 (eqs 9-12) or by a trigonometric series; they
 are returned as :class:`vbi.track.profile.Profile` (piecewise-linear, fast evaluation). A
 :class:`TrackIrregularity` groups the vertical and lateral profiles of the left and right
-rails / running surfaces. :class:`Profile`, :func:`load_profile_csv`, :func:`psd`,
+rails / running surfaces. :class:`Profile`, :func:`load_profile_csv`, :func:`~vbi.track.psd.psd`,
 :func:`get_psd` and :func:`psd_names` are re-exported here.
 
 Conventions

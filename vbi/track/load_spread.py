@@ -12,7 +12,7 @@ under the rail. Two kernels ``k``:
 
 ``winkler``
     The rail as an infinite Euler-Bernoulli beam on a Winkler foundation (Hetenyi 1946,
-    ch. 2; Zimmermann's track model): under a point load ``P`` the foundation pressure is
+    ch. 2; Zimmermann's track model): under a point load ``P`` the foundation pressure is ::
 
         q(x) = P / (2 L) exp(-|x| / L) (cos(|x| / L) + sin(|x| / L)),
 

@@ -43,8 +43,8 @@ __all__ = [
     "quadratic_heading_integral",
 ]
 
-#: Largest |k0 / a| [m] (shift of the standard clothoid) for which the Fresnel closed form is
-#: used; beyond it the difference C(t) - C(t0) of two large arguments loses ~eps |k0/a| metres
+#: Largest ``|k0 / a|`` [m] (shift of the standard clothoid) for which the Fresnel closed form is
+#: used; beyond it the difference C(t) - C(t0) of two large arguments loses ~eps ``|k0/a|`` metres
 #: and a composite Gauss-Legendre rule is used instead (ref. [2]).
 FRESNEL_SHIFT_MAX_M = 1.0e4
 

@@ -17,6 +17,7 @@ import shutil
 import sys
 import types
 import typing
+import warnings
 from pathlib import Path
 
 DOCS = Path(__file__).resolve().parent
@@ -70,6 +71,13 @@ autodoc_member_order = "bysource"
 numpydoc_show_class_members = False
 numpydoc_xref_param_type = False
 numpydoc_validation_checks: set[str] = set()
+# numpydoc drops a section it does not know (a "Ports" heading) with a Python warning only:
+# in the package's own docstrings that is a build error
+warnings.filterwarnings(
+    "error",
+    message=r"Unknown section .* in the docstring of .* in .*/(vbi|bridges|vehicles|studies)/",
+    category=UserWarning,
+)
 nitpicky = True
 # numpydoc renames every References entry per docstring; an entry the text does not cite is
 # not a broken reference

@@ -27,12 +27,11 @@ class MovingLoads(LeafSystem):
     far_end_m : float
         Arc length of the far end [m] (the bridge length), where direction -1 starts counting.
 
-    Ports
+    Notes
     -----
-    outputs
-        ``contact_points`` (2 nc): ``s`` [m] then ``ds/dt`` [m/s] (``direction`` times the
-        speed; time only).
-        ``deck_forces`` (nc): vertical force on the deck [N, upward positive] = ``-P``.
+    Output ports: ``contact_points`` (2 nc), ``s`` [m] then ``ds/dt`` [m/s] (``direction``
+    times the speed; time only); ``deck_forces`` (nc), the vertical force on the deck [N,
+    upward positive] = ``-P``.
     """
 
     def __init__(

@@ -82,6 +82,8 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
             "vbi.signals",
             "vbi.config",
             "vbi.integrators",
+            # seed 004's accuracy and stability deviations of a time step, eq 36's fit
+            "vbi.seed004_indicators",
             # checked reading of the scenario's files (profiles, modal tables)
             "vbi.file_checks",
             # the one checked CSV reader of measured files, "did you mean", UTF-8 locator

@@ -1,0 +1,165 @@
+"""Benchmark: seed 004's vehicle-track-bridge system by Newmark, exponential RK4 and Drake.
+
+One scenario, several routes over the same fused model (a linear vehicle on the modal slab
+track, :class:`~vbi.systems.vertical_vbi.VerticalVbi`):
+
+- ``car`` (default): ``railway_car_seed004_track`` (one CRH3 car of Table 1, 300 km/h, the
+  32 m girder with 24 m of track each side, 440 modes), 0.3 s from ``vehicle.start_m = 8``
+  (the leading wheelset over the mid-span sensors at 16 m);
+- ``train``: ``railway_train_seed004_track`` (four cars 25 m apart) with 60 m of track each
+  side (issue 23's benchmark) and its modes to the same 4.3 kHz, 0.3 s.
+
+Routes: ``exponential_rk4`` at 0.1 ms (the examples' step: the baseline of the wall-time
+ratios, run first in the same session), ``newmark`` (seed 004 sec. 3.2, average
+acceleration) at 0.1 ms and at 24 us (the rail's accuracy step of the study,
+studies/seed004_steps.py), ``exponential_rk4`` at 25 us, and Drake's ``runge_kutta3`` fixed at
+25 us (explicit: the package's step check allows at most 30.7 us, the damped 3.7 kHz slab track
+mode 408 leaving RK3's stability region beyond it) and
+``radau3`` fixed at 0.1 ms. The reference is ``exponential_rk4`` at 5 us (its error against
+2.5 us measured and printed). All routes log at 2 kHz, so their samples coincide.
+
+Each row: states, microseconds per derivative (Drake: the fused Diagram's
+``CalcTimeDerivatives`` at a new time each call; the exponential and Newmark routes: wall time
+per step and per contact-law evaluation), wall time, real-time factor, wall-time ratio to the
+baseline, and the largest error against the reference relative to its range (wheel force) or
+peak (rail and girder mid-span accelerations, car-body acceleration).
+
+Run: ``python benchmarks/bench_vtb.py [car] [train] [--quick]`` (``--quick``: 0.1 s and no
+``radau3``).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+# this checkout's package first (not an installed copy)
+sys.path[:0] = [str(Path(__file__).resolve().parents[1])]
+from vbi.diagram import build_coupled_model  # noqa: E402
+from vbi.scenario import load_scenario  # noqa: E402
+from vbi.simulate import simulate, static_equilibrium  # noqa: E402
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "vbi" / "examples"
+COLUMNS = {
+    "F wheel": "contact_wheelset1_force_N",
+    "a rail": "bridge_rail_span1_midspan_acceleration_mps2",
+    "a girder": "bridge_span1_midspan_acceleration_mps2",
+    "a body": "vehicle_body_z_acceleration_mps2",
+}
+ROUTES = (  # (integrator, step [s])
+    ("exponential_rk4", 1e-4),
+    ("newmark", 1e-4),
+    ("newmark", 2.4e-5),
+    ("exponential_rk4", 2.5e-5),
+    ("runge_kutta3", 2.5e-5),
+    ("radau3", 1e-4),
+)
+REFERENCE = ("exponential_rk4", 5e-6)
+CHECK = ("exponential_rk4", 2.5e-6)
+
+
+def scenario(case: str, duration: float):
+    """The benchmark's scenario (see the module docstring)."""
+    common = {
+        "simulation.duration_s": duration,
+        "simulation.output_rate_hz": 2000.0,
+        "simulation.fixed_step": True,
+        "vehicle.start_m": 8.0,
+    }
+    if case == "car":
+        return load_scenario(EXAMPLES / "railway_car_seed004_track.toml").replace(**common)
+    # 60 m each side: (2 x 60 + 32) / 0.625 = 243.2 bays -> 60.3125 m gives 244 whole bays;
+    # modes to ~4.3 kHz as the examples (440 on 80 m; 1250 on 230 m): ~840 on 152.6 m
+    sc = load_scenario(EXAMPLES / "railway_train_seed004_track.toml")
+    return sc.replace(**common, **{"track.slab": {"embankment_m": 60.3125, "n_modes": 840}})
+
+
+def drake_us(sc, n_calls: int = 200) -> float:
+    """Microseconds per derivative of the fused Diagram (a new time each call)."""
+    model = build_coupled_model(sc)
+    ctx = model.diagram.CreateDefaultContext()
+    static_equilibrium(model, ctx)
+    deriv = model.diagram.AllocateTimeDerivatives()
+    t0 = ctx.get_time()
+    start = time.perf_counter()
+    for i in range(n_calls):
+        ctx.SetTime(t0 + 1e-6 * (i + 1))
+        model.diagram.CalcTimeDerivatives(ctx, deriv)
+    return (time.perf_counter() - start) / n_calls * 1e6
+
+
+def errors(data, ref) -> dict[str, float]:
+    """Largest error against the reference at the common samples: of the range (force) or of
+    the peak (accelerations)."""
+    out = {}
+    n = min(len(data), len(ref))
+    for label, col in COLUMNS.items():
+        got, want = data[col].to_numpy()[:n], ref[col].to_numpy()[:n]
+        scale = np.ptp(want) if label.startswith("F") else np.max(np.abs(want))
+        out[label] = float(np.max(np.abs(got - want)) / scale)
+    return out
+
+
+def run(sc, integrator: str, step: float):
+    return simulate(
+        scenario=sc.replace(**{"simulation.integrator": integrator, "simulation.time_step_s": step})
+    )
+
+
+def bench_case(case: str, quick: bool) -> None:
+    duration = 0.1 if quick else 0.3
+    sc = scenario(case, duration)
+    t0 = time.perf_counter()
+    ref = run(sc, *REFERENCE).data
+    t_ref = time.perf_counter() - t0
+    check = errors(run(sc, *CHECK).data, ref) if not quick else {}
+    n_states = build_coupled_model(sc).diagram.CreateDefaultContext().num_continuous_states()
+    print(f"== {case}: {n_states} states, {duration:g} s at 300 km/h, {os.cpu_count()} cores")
+    print(f"   reference {REFERENCE[0]} at {REFERENCE[1] * 1e6:g} us ({t_ref:.1f} s)", end="")
+    if check:
+        print(", its error against 2.5 us: " + ", ".join(f"{k} {v:.1e}" for k, v in
+                                                        check.items()))  # fmt: skip
+    else:
+        print()
+    print(
+        f"   {'integrator':16s} {'step':>7s} {'us/step':>9s} {'us/deriv':>9s} {'wall s':>8s} "
+        f"{'RTF':>7s} {'/base':>6s} " + " ".join(f"{k:>9s}" for k in COLUMNS)
+    )
+    base = None
+    us_drake = None
+    for integrator, step in ROUTES:
+        if quick and integrator == "radau3":
+            continue
+        res = run(sc, integrator, step)
+        wall = res.stats["wall_time_s"]
+        steps = res.stats["steps"]
+        evals = res.stats["derivative_evaluations"]
+        if integrator in ("exponential_rk4", "newmark"):
+            per_deriv = wall / max(evals, 1) * 1e6  # per stage / contact-law evaluation
+        else:
+            us_drake = us_drake or drake_us(sc)
+            per_deriv = us_drake
+        base = base or wall
+        err = errors(res.data, ref)
+        print(
+            f"   {integrator:16s} {step * 1e6:5.1f}us {wall / steps * 1e6:9.1f} "
+            f"{per_deriv:9.1f} {wall:8.2f} {wall / duration:7.2f} {wall / base:6.2f} "
+            + " ".join(f"{v:9.1e}" for v in err.values())
+        )
+
+
+def main(argv: list[str]) -> None:
+    quick = "--quick" in argv
+    cases = [a for a in argv if not a.startswith("--")] or ["car"]
+    load = os.getloadavg()
+    print(f"machine: {os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f}")
+    for case in cases:
+        bench_case(case, quick)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

@@ -15,7 +15,10 @@ wheelset, rail, track slab, bridge) by the maximum vertical acceleration:
   (:func:`sine_accuracy_deviation`), which vanishes as ``dt -> 0``. Newmark's average
   acceleration rule obeys ``D2 x_k = (a_{k-1} + 2 a_k + a_{k+1}) / 4`` exactly; on an
   undamped mode of ``omega`` it gives ``eta = (omega dt)^2 / (4 + (omega dt)^2)``
-  (:func:`newmark_accuracy_deviation`): 20 % at ``omega dt = 1``.
+  (:func:`newmark_accuracy_deviation`): 20 % at ``omega dt = 1``. The second difference
+  loses ``~ eps |x| / dt^2`` to round-off: a displacement with a large static part (the car
+  body's 0.27 m sag in its suspension) gives a few per cent at the finest steps (-2.6 % at
+  3.6 us in seed 004's study), a floor, not an error of the run.
 - *calculation stability* (sec. 3.4.2): the maximum acceleration at a step against the one
   at the 1/1000 m displacement step (``dt = 0.001 m / v``), :func:`stability_deviation`.
 

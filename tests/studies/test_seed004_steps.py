@@ -29,12 +29,11 @@ SPEED_KMH = 300.0
 DX_M = (1 / 5, 1 / 10, 1 / 20, 1 / 100, 1 / 500, 1 / 1000)
 
 
-@pytest.fixture(scope="module")
-def study_dir(tmp_path_factory):
-    # ~60 s on 2 cores (the 1/1000 m case: 12 500 Newmark steps)
-    folder = tmp_path_factory.mktemp("seed004_steps")
-    steps = [dx / (SPEED_KMH / 3.6) for dx in DX_M]
-    text = (ROOT / "studies" / "seed004_steps_speed.toml").read_text(encoding="utf-8")
+def _shortened(folder: Path, study: str, dx_m) -> Path:
+    """``studies/seed004_steps_<study>.toml`` at 300 km/h over ``dx_m``, 0.15 s from 8 m, run
+    into ``folder``; returns the study folder."""
+    steps = [dx / (SPEED_KMH / 3.6) for dx in dx_m]
+    text = (ROOT / "studies" / f"seed004_steps_{study}.toml").read_text(encoding="utf-8")
     head, _, tail = text.partition("[parameters]")
     outputs = tail[tail.index("[outputs]") :]
     head = head.replace(
@@ -53,6 +52,12 @@ def study_dir(tmp_path_factory):
     table = run_study(load_study(path), out, quiet=True)
     assert (table.status == "done").all(), table[["status", "error"]]
     return out
+
+
+@pytest.fixture(scope="module")
+def study_dir(tmp_path_factory):
+    # ~60 s on 2 cores (the 1/1000 m case: 12 500 Newmark steps)
+    return _shortened(tmp_path_factory.mktemp("seed004_steps"), "speed", DX_M)
 
 
 @pytest.fixture(scope="module")
@@ -244,3 +249,30 @@ def test_a_folder_that_is_no_study_is_named(tmp_path, capsys):
 
     assert main([str(tmp_path)]) == 1
     assert "is not a study folder" in capsys.readouterr().err
+
+
+#: Table 3's steps of the short-wave test: 1/50 m (2.4e-4 s) is the paper's limit
+DX_SHORT_WAVE_M = (1 / 5, 1 / 20, 1 / 50, 1 / 100, 1 / 1000)
+
+
+@pytest.fixture(scope="module")
+def short_wave_steps(tmp_path_factory):
+    # ~60 s: the Sato short-wave irregularity (seed 004 eq 3, 0.1-1 m) at 300 km/h
+    folder = tmp_path_factory.mktemp("seed004_short_wave")
+    return step_table(_shortened(folder, "short_wave", DX_SHORT_WAVE_M))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("comp", ["wheelset", "rail", "track slab"])
+def test_short_wave_limit_of_the_wheelset_rail_and_slab_is_the_papers(short_wave_steps, comp):
+    # seed 004 sec. 5.2.1 (Table 6): under the short-wave irregularity "the range of the
+    # integration time step for the wheel-sets, rail and track slab should be less than
+    # 2.4e-4 s": measured here the largest of Table 3's steps within 20 % is 2.4e-4 s (the
+    # 1/50 m step) for the wheelset (12.6 % there, 47 % at 6e-4 s) and the rail (15.5 %,
+    # 86 %); the slab's is the next step, 6e-4 s (15.4 %, 59 % at 2.4e-3 s) on this 0.15 s
+    # run and 2.4e-4 s on the full study's 0.6 s
+    limits = limits_table(short_wave_steps).set_index("component").accuracy_limit_s
+    if comp == "track slab":
+        assert 2.4e-4 <= limits[comp] <= 2.4e-4 * ONE_STEP, limits[comp]
+    else:
+        assert limits[comp] == pytest.approx(2.4e-4, rel=1e-9), limits[comp]

@@ -7,7 +7,7 @@ track, :class:`~vbi.systems.vertical_vbi.VerticalVbi`):
   32 m girder with 24 m of track each side, 440 modes), 0.3 s from ``vehicle.start_m = 8``
   (the leading wheelset over the mid-span sensors at 16 m);
 - ``train``: ``railway_train_seed004_track`` (four cars 25 m apart) with 60 m of track each
-  side (issue 23's benchmark) and its modes to the same 4.3 kHz, 0.3 s.
+  side (issue 23's benchmark) and its modes to the same 4.3 kHz, 0.3 s from 40 m.
 
 Routes: ``exponential_rk4`` at 0.1 ms (the examples' step: the baseline of the wall-time
 ratios, run first in the same session), ``newmark`` (seed 004 sec. 3.2, average
@@ -72,10 +72,13 @@ def scenario(case: str, duration: float):
     }
     if case == "car":
         return load_scenario(EXAMPLES / "railway_car_seed004_track.toml").replace(**common)
-    # 60 m each side: (2 x 60 + 32) / 0.625 = 243.2 bays -> 60.3125 m gives 244 whole bays;
-    # modes to ~4.3 kHz as the examples (440 on 80 m; 1250 on 230 m): ~840 on 152.6 m
+    # 60 m each side: 60.25 m makes (2 x 60.25 + 32) / 0.625 = 244 whole bays; modes to
+    # ~4.3 kHz as the examples (440 on 80 m; 1250 on 230 m): ~840 on 152.5 m. The 93.75 m
+    # train fits on the rail with its front at 40 m (the last wheelset at -53.75 m, 6.5 m
+    # from the rail's end), cars 2 and 3 on the girder
     sc = load_scenario(EXAMPLES / "railway_train_seed004_track.toml")
-    return sc.replace(**common, **{"track.slab": {"embankment_m": 60.3125, "n_modes": 840}})
+    common["vehicle.start_m"] = 40.0
+    return sc.replace(**common, **{"track.slab": {"embankment_m": 60.25, "n_modes": 840}})
 
 
 def drake_us(sc, n_calls: int = 200) -> float:

@@ -44,11 +44,12 @@ from vbi.scenario import load_scenario  # noqa: E402
 from vbi.simulate import simulate, static_equilibrium  # noqa: E402
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "vbi" / "examples"
+#: label -> logged column (a train's are prefixed by car: the leading car's, ``car1_``)
 COLUMNS = {
-    "F wheel": "contact_wheelset1_force_N",
+    "F wheel": "contact_{car}wheelset1_force_N",
     "a rail": "bridge_rail_span1_midspan_acceleration_mps2",
     "a girder": "bridge_span1_midspan_acceleration_mps2",
-    "a body": "vehicle_body_z_acceleration_mps2",
+    "a body": "vehicle_{car}body_z_acceleration_mps2",
 }
 ROUTES = (  # (integrator, step [s])
     ("exponential_rk4", 1e-4),
@@ -100,7 +101,9 @@ def errors(data, ref) -> dict[str, float]:
     the peak (accelerations)."""
     out = {}
     n = min(len(data), len(ref))
+    car = "car1_" if "contact_car1_wheelset1_force_N" in ref.columns else ""
     for label, col in COLUMNS.items():
+        col = col.format(car=car)
         got, want = data[col].to_numpy()[:n], ref[col].to_numpy()[:n]
         scale = np.ptp(want) if label.startswith("F") else np.max(np.abs(want))
         out[label] = float(np.max(np.abs(got - want)) / scale)

@@ -1,6 +1,6 @@
 """
 Back-calculation: the track profile from a bogie's accelerations
-=================================================================
+================================================================
 
 Seed 000's back-calculation (eqs 27-32; ``vbi backcalc`` on the command line,
 ``vbi.track.backcalc.back_calculate`` in Python). A known US level-5 profile is put under

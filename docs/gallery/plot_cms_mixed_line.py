@@ -1,6 +1,6 @@
 """
 A finite-element line reduced by component mode synthesis, against its full FE model
-===================================================================================
+====================================================================================
 
 The library line ``seed003_mixed_line`` (``vbi bridge list``): straight 25 m, curved 20 m
 (R = 100 m) and straight 25 m open-bottom steel box girders hanging from four inverted-L piers

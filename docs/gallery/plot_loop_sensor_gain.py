@@ -42,7 +42,8 @@ report = run_loop(root, workers=1, max_effects=1, calibration_draws=20)
 print(f"verdict: {report.verdict}")
 for name, shift in report.time_shift_s.items():
     print(f"registered arrival shift of {name}: {shift:+.4f} s")
-print(f"effect: {effect.candidate.label}, fitted parameters {effect.parameters}")
+gain, delay = effect.parameters["gain"], effect.parameters["delay_s"]
+print(f"effect: {effect.candidate.label}, gain {gain:.4f} (true 1.25), delay {1e3 * delay:+.3f} ms")
 print(f"error of all channels: before {report.error_before['all']:.4f}, "
       f"after {report.error_after['all']:.4f}")  # fmt: skip
 for ch in report.dataset.channel_names:

@@ -6,6 +6,11 @@ of simulations it needed, on
 - the same half car with only the profile's PSD declared (the Whittle form: three profile draws
   per model evaluation) and the irregularity 1.6 times the declared level (issue 21; target:
   under 9 minutes on 2 cores, three times the known-profile one);
+- the independently written half car of tests/vbi/loop/independent_half_car.py (its own
+  equations, profile generator and effects; three passages at 12, 15, 18 m/s, 200 Hz, four
+  channels; issue 21) with only the profile's PSD declared and the irregularity 1.6 times the
+  declared level (part ``ihc_unknown``; target as ``unknown``: 9 minutes), and with the profile
+  known and a 9.5 Hz car-body bending mode (part ``ihc_known``; target 3 minutes);
 - a two-passage suspended monorail dataset (vbi.loop.synthetic.sms_dataset: the two-car train
   of seed 003 at 36 and 50 km/h over a 30 m girder, seven channels, with an out-of-round
   driving tyre of the lead bogie, order 3, 0.5 mm; target: under 30 minutes on 2 cores).
@@ -13,13 +18,14 @@ of simulations it needed, on
 Prints the machine's cores, each dataset, the loop's verdict, the fitted amplitude against the
 truth, the simulations, the wall time and the time per simulation.
 
-    python benchmarks/bench_loop.py [--workers 2] [--parts linear,unknown,sms]
+    python benchmarks/bench_loop.py [--workers 2] [--parts linear,unknown,ihc_unknown,ihc_known,sms]
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import sys
 import tempfile
 import time
 from functools import partial
@@ -27,6 +33,17 @@ from pathlib import Path
 
 from vbi.loop.driver import run_loop
 from vbi.loop.synthetic import half_car_dataset, sms_dataset
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "tests" / "vbi" / "loop"))  # the independent half car
+
+
+def _independent(folder: Path, *, effect: str, known: bool, **_kw) -> Path:
+    """A dataset of the independent half car (tests/vbi/loop/independent_half_car.py)."""
+    import independent_half_car as ihc
+
+    return ihc.make_dataset(folder, effect=effect, profile_known=known, seed=5).folder
+
 
 #: (wheel, make dataset, description, target wall time [s]) of each part
 PARTS = {
@@ -41,6 +58,18 @@ PARTS = {
         partial(half_car_dataset, unknown_profile=True),
         "half car, profile unknown (PSD only), 3 passages, 4 channels, irregularity x1.6",
         540.0,
+    ),
+    "ihc_unknown": (
+        None,
+        partial(_independent, effect="irregularity_level", known=False),
+        "independent half car, profile unknown, 3 passages (12-18 m/s), irregularity x1.6",
+        540.0,
+    ),
+    "ihc_known": (
+        None,
+        partial(_independent, effect="car_body_bending", known=True),
+        "independent half car, profile known, 3 passages (12-18 m/s), body bending 9.5 Hz",
+        180.0,
     ),
     "sms": (
         "car1_front_drive_rear_right",
@@ -76,6 +105,10 @@ def bench(part: str, workers: int, tmp: Path) -> None:
         g = report.effects[0].parameters.get("factor")
         if g is not None and wheel is None:
             print(f"[{part}] level: {g:.4g} (truth 1.6, error {abs(g / 1.6 - 1):.2%})")
+        f = report.effects[0].parameters.get("frequency_hz")
+        if f is not None:
+            z = report.effects[0].parameters.get("damping_ratio", float("nan"))
+            print(f"[{part}] body bending: {f:.4g} Hz (truth 9.5), damping {z:.3g} (truth 0.02)")
     if report.resolution_db is not None:
         print(f"[{part}] stated resolution: {report.resolution_db[1]:.3g} dB of power")
     print(
@@ -93,7 +126,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     parser.add_argument(
-        "--parts", default="linear,unknown,sms", help="comma-separated: linear, unknown, sms"
+        "--parts",
+        default="linear,unknown,ihc_unknown,ihc_known,sms",
+        help="comma-separated: " + ", ".join(PARTS),
     )
     args = parser.parse_args()
     parts = [p.strip() for p in args.parts.split(",") if p.strip()]

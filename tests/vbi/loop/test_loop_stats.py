@@ -21,6 +21,7 @@ What is asserted, from the issue:
 from __future__ import annotations
 
 import math
+import time
 
 import independent_half_car as ihc
 import pytest
@@ -29,7 +30,10 @@ from vbi.loop.driver import run_loop
 
 
 def _loop(root, **kw):
-    return run_loop(root, workers=2, log=print, **kw)  # the steps (pytest -s shows them)
+    t0 = time.perf_counter()  # the steps with their times (pytest -s shows them)
+    return run_loop(
+        root, workers=2, log=lambda m: print(f"{time.perf_counter() - t0:7.1f} s {m}"), **kw
+    )
 
 
 def _dataset(tmp_path, name, effect="none", *, known=True, seed=5):
@@ -116,3 +120,45 @@ def test_profile_known_car_body_bending_of_the_independent_model_is_found(tmp_pa
     assert first.parameters["frequency_hz"] == pytest.approx(9.5, rel=0.05)
     assert first.parameters["damping_ratio"] == pytest.approx(0.02, rel=0.20)
     assert report.error_after["all"] <= 0.3 * report.error_before["all"]
+
+
+# --- the profile unknown: the other claims of the issue -------------------------------------
+
+
+@pytest.mark.slow
+def test_profile_unknown_out_of_round_wheel_is_found_with_its_order(tmp_path):
+    # order 3, 0.2 mm on the front wheel (a line at 3 v / (2 pi R) = 11.5-17.2 Hz, 0.37-0.47
+    # m/s^2 on the axle against 0.01 noise), the phase drawn per passage
+    report = _loop(_dataset(tmp_path, "oor", "out_of_round_wheel", known=False))
+    assert report.form == "whittle"
+    assert report.effects, [r.reason for r in report.rejected]
+    first = report.effects[0]
+    assert (first.candidate.effect, first.candidate.target) == ("wheel_out_of_roundness", "front")
+    assert first.parameters["order"] == 3
+    assert report.verdict == "explained"
+
+
+@pytest.mark.slow
+def test_profile_unknown_car_body_bending_is_found_within_5_percent(tmp_path):
+    # the independent model's 9.5 Hz, 2 % bending mode of a uniform 15.5 m body, seen by the
+    # accelerometer above the front suspension (0.016-0.023 m/s^2 against 0.01 noise)
+    report = _loop(_dataset(tmp_path, "bend_u", "car_body_bending", known=False))
+    assert report.form == "whittle"
+    assert report.effects, [r.reason for r in report.rejected]
+    first = report.effects[0]
+    assert first.candidate.effect == "car_body_flexibility"
+    assert first.parameters["frequency_hz"] == pytest.approx(9.5, rel=0.05)
+
+
+@pytest.mark.slow
+def test_profile_unknown_clean_records_get_nothing_added_in_19_of_20(tmp_path):
+    # twenty independent clean datasets (profile, noise and wheel phases all drawn afresh):
+    # the loop's clean-data level is the 95 % quantile of 8 profile-and-noise draws of the
+    # declared model, so about 1 in 9 clean datasets lies above it and is screened; every
+    # candidate must then be rejected by the chance threshold (margin 3 x the largest chance
+    # gain of the clean draws)
+    added = []
+    for k in range(20):
+        report = _loop(_dataset(tmp_path, f"clean{k}", known=False, seed=300 + k))
+        added.append([e.candidate.label for e in report.effects])
+    assert sum(bool(a) for a in added) <= 1, added

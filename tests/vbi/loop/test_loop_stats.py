@@ -36,6 +36,15 @@ def _loop(root, **kw):
     )
 
 
+def _first(report, effect, target=None):
+    """The first accepted effect, asserted to be ``effect`` (on ``target`` when given)."""
+    assert report.effects, [r.reason for r in report.rejected]
+    first = report.effects[0]
+    assert first.candidate.effect == effect, [e.candidate.label for e in report.effects]
+    assert target is None or first.candidate.target == target, first.candidate.label
+    return first
+
+
 def _dataset(tmp_path, name, effect="none", *, known=True, seed=5):
     return ihc.make_dataset(tmp_path / name, effect=effect, profile_known=known, seed=seed).folder
 
@@ -80,9 +89,7 @@ def test_profile_unknown_irregularity_level_1_6_is_found_within_10_percent(tmp_p
     # of the residual, the most of any; the fit was not run to its end here
     report = _loop(_dataset(tmp_path, "level", "irregularity_level", known=False))
     assert report.form == "whittle"
-    assert report.effects, [r.reason for r in report.rejected]
-    first = report.effects[0]
-    assert first.candidate.effect == "irregularity_level"
+    first = _first(report, "irregularity_level")
     assert first.parameters["factor"] == pytest.approx(1.6, rel=0.10)
     assert report.verdict == "explained"
 
@@ -114,9 +121,7 @@ def test_profile_known_car_body_bending_of_the_independent_model_is_found(tmp_pa
     # 9.5 Hz, 2 %, a uniform 15.5 m body seen by the accelerometer above the front suspension
     # (the issue's case: the fit stopped at 9.19 Hz on the modal mass's lower bound)
     report = _loop(_dataset(tmp_path, "bend", "car_body_bending"))
-    assert report.effects, [r.reason for r in report.rejected]
-    first = report.effects[0]
-    assert first.candidate.effect == "car_body_flexibility"
+    first = _first(report, "car_body_flexibility")
     assert first.parameters["frequency_hz"] == pytest.approx(9.5, rel=0.05)
     assert first.parameters["damping_ratio"] == pytest.approx(0.02, rel=0.20)
     assert report.error_after["all"] <= 0.3 * report.error_before["all"]
@@ -131,9 +136,7 @@ def test_profile_unknown_out_of_round_wheel_is_found_with_its_order(tmp_path):
     # m/s^2 on the axle against 0.01 noise), the phase drawn per passage
     report = _loop(_dataset(tmp_path, "oor", "out_of_round_wheel", known=False))
     assert report.form == "whittle"
-    assert report.effects, [r.reason for r in report.rejected]
-    first = report.effects[0]
-    assert (first.candidate.effect, first.candidate.target) == ("wheel_out_of_roundness", "front")
+    first = _first(report, "wheel_out_of_roundness", "front")
     assert first.parameters["order"] == 3
     assert report.verdict == "explained"
 
@@ -144,9 +147,7 @@ def test_profile_unknown_car_body_bending_is_found_within_5_percent(tmp_path):
     # accelerometer above the front suspension (0.016-0.023 m/s^2 against 0.01 noise)
     report = _loop(_dataset(tmp_path, "bend_u", "car_body_bending", known=False))
     assert report.form == "whittle"
-    assert report.effects, [r.reason for r in report.rejected]
-    first = report.effects[0]
-    assert first.candidate.effect == "car_body_flexibility"
+    first = _first(report, "car_body_flexibility")
     assert first.parameters["frequency_hz"] == pytest.approx(9.5, rel=0.05)
 
 

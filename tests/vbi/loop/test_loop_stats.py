@@ -133,7 +133,11 @@ def test_profile_known_car_body_bending_of_the_independent_model_is_found(tmp_pa
 @pytest.mark.slow
 def test_profile_unknown_out_of_round_wheel_is_found_with_its_order(tmp_path):
     # order 3, 0.2 mm on the front wheel (a line at 3 v / (2 pi R) = 11.5-17.2 Hz, 0.37-0.47
-    # m/s^2 on the axle against 0.01 noise), the phase drawn per passage
+    # m/s^2 on the axle against 0.01 noise), the phase drawn per passage. Measured (2026-12-23,
+    # seed 5, load 5-14 on 2 cores): e_all 0.701 against the 95 % clean level 0.353 (baseline
+    # 134 s, calibration to 640 s); screening: front order 3 explains 0.861, rear order 3 0.397,
+    # the level 0.077, contact k2 0.089, suspension 0.003 or less (every candidate screened:
+    # none reaches screen_enough 0.9; 47 minutes in); the fit not run to its end here
     report = _loop(_dataset(tmp_path, "oor", "out_of_round_wheel", known=False))
     assert report.form == "whittle"
     first = _first(report, "wheel_out_of_roundness", "front")
@@ -157,7 +161,9 @@ def test_profile_unknown_clean_records_get_nothing_added_in_19_of_20(tmp_path):
     # the loop's clean-data level is the 95 % quantile of 8 profile-and-noise draws of the
     # declared model, so about 1 in 9 clean datasets lies above it and is screened; every
     # candidate must then be rejected by the chance threshold (margin 3 x the largest chance
-    # gain of the clean draws)
+    # gain of the clean draws). Cost: one clean draw stopping at that level is 33 simulations
+    # (9 of the baseline's 3-draw ensemble, 24 of the calibration), 640 s at a load of 5-14 on
+    # 2 cores (about 3 minutes idle): 20 draws are 1 to 3.5 hours, by hand only; not run yet
     added = []
     for k in range(20):
         report = _loop(_dataset(tmp_path, f"clean{k}", known=False, seed=300 + k))

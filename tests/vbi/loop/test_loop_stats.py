@@ -137,7 +137,9 @@ def test_profile_unknown_out_of_round_wheel_is_found_with_its_order(tmp_path):
     # seed 5, load 5-14 on 2 cores): e_all 0.701 against the 95 % clean level 0.353 (baseline
     # 134 s, calibration to 640 s); screening: front order 3 explains 0.861, rear order 3 0.397,
     # the level 0.077, contact k2 0.089, suspension 0.003 or less (every candidate screened:
-    # none reaches screen_enough 0.9; 47 minutes in); the fit not run to its end here
+    # none reaches screen_enough 0.9; 59 minutes); accepted front, order 3, amplitude 1.63e-4
+    # m (-18 %: one profile draw against another; the issue asks the order only), e_all 0.701
+    # -> 0.265 at 4058 s; the verdict after the second calibration not seen by 22:00
     report = _loop(_dataset(tmp_path, "oor", "out_of_round_wheel", known=False))
     assert report.form == "whittle"
     first = _first(report, "wheel_out_of_roundness", "front")

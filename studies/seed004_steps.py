@@ -103,7 +103,7 @@ def _column(series: pd.DataFrame, prefix: str, kind: str) -> np.ndarray:
 
 
 def component_indicators(series: pd.DataFrame) -> dict[str, tuple[float, float]]:
-    """Per component: (maximum |vertical acceleration| [m/s^2], accuracy deviation [-]) of
+    """Per component: (largest absolute vertical acceleration [m/s^2], accuracy deviation [-]) of
     one case's series (indexed by time, sampled at every step)."""
     t = np.asarray(series.index, dtype=float)
     steps = np.diff(t)

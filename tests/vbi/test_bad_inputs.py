@@ -127,6 +127,19 @@ class Case:
     tool: str = "vbi"
 
 
+def _one_passage_dataset(channel_extra: str = "") -> dict:
+    """A loop dataset of one quiet passage on the default scenario (``channel_extra``: more
+    lines of its ``[[channel]]``)."""
+    return {
+        "ds/dataset.toml": '[dataset]\nname = "bad"\nscenario = "scenario.toml"\n'
+        '[[channel]]\nname = "uz"\nmodel = "bridge_span1_midspan_displacement_m"\n'
+        + channel_extra
+        + '[[passage]]\nfile = "p0.csv"\n',
+        "ds/scenario.toml": toml(),
+        "ds/p0.csv": "time_s,uz\n" + "".join(f"{k / 100},0\n" for k in range(20)),
+    }
+
+
 def run_case(*, scenario: str, message: str, extra=(), files=None, command="run") -> Case:
     return Case((command, "{d}/s.toml", *extra), message, {"s.toml": scenario, **(files or {})})
 
@@ -630,36 +643,17 @@ CASES: dict[str, Case] = {
     "loop_set_unknown_key": Case(
         ("loop", "{d}/ds", "--set", "bridge.n_mode=18"),
         "--set bridge.n_mode: unknown key bridge.n_mode",
-        {
-            "ds/dataset.toml": '[dataset]\nname = "bad"\nscenario = "scenario.toml"\n'
-            '[[channel]]\nname = "uz"\nmodel = "bridge_span1_midspan_displacement_m"\n'
-            '[[passage]]\nfile = "p0.csv"\n',
-            "ds/scenario.toml": toml(),
-            "ds/p0.csv": "time_s,uz\n" + "".join(f"{k / 100},0\n" for k in range(20)),
-        },
+        _one_passage_dataset(),
     ),
     "loop_time_shift_longer_than_the_record": Case(
         ("loop", "{d}/ds", "--time-shift-max", "5"),
         "time_shift_max_s = 5.0 s is not shorter than the record p0.csv",
-        {
-            "ds/dataset.toml": '[dataset]\nname = "bad"\nscenario = "scenario.toml"\n'
-            '[[channel]]\nname = "uz"\nmodel = "bridge_span1_midspan_displacement_m"\n'
-            '[[passage]]\nfile = "p0.csv"\n',
-            "ds/scenario.toml": toml(),
-            "ds/p0.csv": "time_s,uz\n" + "".join(f"{k / 100},0\n" for k in range(20)),
-        },
+        _one_passage_dataset(),
     ),
     "loop_gain_tolerance_not_below_one": Case(
         ("loop", "{d}/ds"),
         "gain_tolerance = 1.5: must be a number > 0 and < 1",
-        {
-            "ds/dataset.toml": '[dataset]\nname = "bad"\nscenario = "scenario.toml"\n'
-            '[[channel]]\nname = "uz"\nmodel = "bridge_span1_midspan_displacement_m"\n'
-            "gain_tolerance = 1.5\n"
-            '[[passage]]\nfile = "p0.csv"\n',
-            "ds/scenario.toml": toml(),
-            "ds/p0.csv": "time_s,uz\n" + "".join(f"{k / 100},0\n" for k in range(20)),
-        },
+        _one_passage_dataset("gain_tolerance = 1.5\n"),
     ),
     # --- the convergence study (python -m studies.convergence) ----------------------------
     "study_missing_scenario": Case(("modes", "{d}/nope.toml"), "scenario file", tool="study"),

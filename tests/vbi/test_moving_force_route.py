@@ -157,7 +157,7 @@ def test_exact_route_agrees_with_radau3_at_a_fine_step_with_the_static_correctio
     print(f"exact route vs radau3 at 1/8192 s: {err}")
     # radau3's own error at h = 1/8192 s: measured 6.0e-8 / 1.4e-8 / 2.0e-7 of the peak; 3x
     assert np.all(err < 6e-7)
-    assert exact.stats["steps"] == 819 - 0  # 0.8 s at 1/1024 s, one step per sample
+    assert exact.stats["steps"] == 819  # 0.8 s at 1/1024 s, one step per sample
 
 
 def test_output_values_equal_the_drake_ports():

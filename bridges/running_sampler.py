@@ -59,7 +59,7 @@ from bridges.modal_model import ModalModel, TabulatedModeShapes
 if TYPE_CHECKING:
     from bridges.line import BridgeLine
 
-__all__ = ["DIRECTIONS", "LineModalModel", "RunningSurfaceSampler"]
+__all__ = ["DIRECTIONS", "LineModalModel", "RunningSurfaceSampler", "midspan_sensor_stations"]
 
 #: Centreline quantities of the modal model and the operator rows they come from.
 DIRECTIONS: dict[str, str] = {
@@ -68,6 +68,13 @@ DIRECTIONS: dict[str, str] = {
     "torsion": "centre.torsion",
 }
 _LINE_COMPONENTS = ("vertical", "lateral")
+
+
+def midspan_sensor_stations(line: BridgeLine) -> dict[str, int]:
+    """The line's own sensors by name, each with its row in the running-surface operators:
+    ``span<k>_midspan`` (the :class:`~bridges.modal_model.ModalModel` convention, and
+    :mod:`vbi.results`' named peaks). Known from the mesh alone, before any reduction."""
+    return {f"span{p.span + 1}_midspan": int(p.station) for p in line.sensors.values()}
 
 
 def _truncate(shapes: TabulatedModeShapes, n: int) -> TabulatedModeShapes:
@@ -147,10 +154,7 @@ class RunningSurfaceSampler:
             for comp in _LINE_COMPONENTS:
                 self.operators[f"{name}.{comp}"] = ops[f"{name}.{comp}"]
         self.line_names = names
-        # ModalModel convention (and vbi.results' named peaks): "span{k}_midspan"
-        self.sensor_stations = {
-            f"span{p.span + 1}_midspan": int(p.station) for p in line.sensors.values()
-        }
+        self.sensor_stations = midspan_sensor_stations(line)
         self.sensors_m = {k: float(self.s_m[i]) for k, i in self.sensor_stations.items()}
         self.length_m = float(line.spec.pier_stations_m[-1])
         spans = line.spec.spans

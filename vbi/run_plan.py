@@ -18,8 +18,9 @@ from typing import Any
 
 import numpy as np
 
-from bridges.library import get_bridge
+from bridges.library import build_line, get_bridge, is_straddle
 from bridges.modal_model import ModalModel
+from bridges.running_sampler import midspan_sensor_stations
 from vbi import kinds
 from vbi.config import ScenarioError
 from vbi.file_checks import check_modal_table
@@ -121,6 +122,19 @@ def bridge_extent(scenario: Scenario) -> BridgeExtent:
     return BridgeExtent(
         table.length_m, (table.length_m,), key, table.n_sensors, table.n_grid, (note,)
     )
+
+
+def library_sensor_names(scenario: Scenario) -> list[str]:
+    """The named sensors of a library line (``bridge.kind = 'library'``) before its reduction:
+    the line's own mid-span sensors (from its mesh, :func:`bridges.library.build_line`, or the
+    straddle line's analytic modes, both cheap) and then ``bridge.sensors_m``'s, in the order
+    the built model lists them (:meth:`~bridges.modal_model.ModalModel.with_sensors`)."""
+    b = scenario.bridge
+    if is_straddle(b.name):
+        own = list(build_modal_model(b, scenario.base_dir, scenario.track).sensors_m)
+    else:
+        own = list(midspan_sensor_stations(build_line(get_bridge(b.name))))
+    return list(dict.fromkeys([*own, *b.sensors_m]))
 
 
 def run_duration(scenario: Scenario, reach: Reach, length_m: float) -> tuple[float, bool]:

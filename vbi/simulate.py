@@ -25,7 +25,7 @@ from vbi.moving_force_route import is_moving_force_model, run_moving_force
 from vbi.results import Result, summarize
 from vbi.run_warnings import run_warnings
 from vbi.scenario import Scenario
-from vbi.sensor_effects import apply_sensor_effects, check_columns
+from vbi.sensor_effects import apply_sensor_effects
 from vbi.state_info import describe_state
 from vbi.validation import RunPlan, check_runnable
 
@@ -219,10 +219,6 @@ def _integrate(
     """Integrate ``model`` and summarize; the plan's spans [m] (without a plan: the bridge's
     whole length) for the deflection warning (:func:`vbi.run_warnings.run_warnings`)."""
     sim = model.scenario.simulation
-    if plan is None or plan.columns is None:
-        # the validation pass checked these columns before the build where it knew them (its
-        # RunPlan.columns); a multibody kind's and a library line's are known from the model
-        check_columns(model.scenario.sensors, [c for p in model.logged.values() for c in p.columns])
     exponential = sim.integrator in EXPONENTIAL_INTEGRATORS
     context = model.diagram.CreateDefaultContext()
     t0 = time.perf_counter()

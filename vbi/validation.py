@@ -40,10 +40,8 @@ The rules, with ``V`` the speed, ``dt`` the (maximum) time step and ``T`` the du
   exponential integrators (:data:`~vbi.exponential.EXPONENTIAL_INTEGRATORS`) run a linear
   vehicle (a :class:`~vbi.systems.linear_vehicle.LinearVehicleModel`), and
   ``exponential_rk4`` also moving forces (exactly, :mod:`vbi.moving_force_route`);
-- the columns named in ``[sensors]`` are logged by the run (checked here when the kind
-  declares its columns and the bridge's sensors are known without a build, as for the
-  linear kinds and the moving force on simply supported spans, a span line or a modal table;
-  otherwise after the build, said in a note);
+- the columns named in ``[sensors]`` are logged by the run, for every kind and bridge (a
+  multibody kind's from its plant built alone, a library line's sensors from its mesh);
 - a fixed-step explicit integrator is stable for every bridge mode: a mode whose amplitude
   the integrator's one-step map (:func:`vbi.integrators.step_amplification`) would multiply by
   more than :data:`MAX_GROWTH` over the run's steps is an error naming the mode, its frequency
@@ -61,6 +59,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from pydrake.systems.framework import DiagramBuilder
 
 from bridges.modal_model import ModalModel
 from vbi.config import ScenarioError
@@ -68,11 +67,18 @@ from vbi.diagram import bridge_columns
 from vbi.exponential import EXPONENTIAL_INTEGRATORS
 from vbi.file_checks import check_profile_csv
 from vbi.integrators import ERROR_CONTROLLED, INTEGRATOR_ORDER, step_amplification
-from vbi.run_plan import BridgeExtent, ResolvedRun, analytic_modal, resolve_run
+from vbi.run_plan import (
+    BridgeExtent,
+    ResolvedRun,
+    analytic_modal,
+    library_sensor_names,
+    resolve_run,
+)
 from vbi.scenario import Scenario, check_output_rate
+from vbi.scenario_parts import build_alignment
 from vbi.sensor_effects import check_columns
 from vbi.systems.linear_vehicle import LinearVehicleModel
-from vbi.systems.vehicle_kind import Reach, VehicleKind
+from vbi.systems.vehicle_kind import Reach, VehicleKind, VehicleSetup
 from vehicles.linear_kinds import AxleLoads, build_contact_law
 
 #: largest growth of a bridge mode's amplitude over a fixed-step explicit run (the one-step
@@ -519,29 +525,52 @@ def _check_columns(
     lateral: bool,
     notes: list[str],
 ) -> tuple[str, ...] | None:
-    """The run's logged columns where they are known before the build, and the ``[sensors]``
-    names checked against them; ``None`` otherwise (checked after the build, a note)."""
+    """The run's logged columns, and the ``[sensors]`` names checked against them, before
+    anything of the coupled model is built.
+
+    A linear kind states its columns (:attr:`VehicleKind.columns`); a multibody kind's come
+    from its plant, which is built here alone (no bridge, a smooth track: under a second)
+    only when ``[sensors]`` names columns, else ``None`` (nothing to check). A library
+    line's sensors come from its mesh (:func:`vbi.run_plan.library_sensor_names`): its reduced
+    model carries no single EI, so it logs strain but no moment."""
     cfg = scenario.sensors
-    if kind.columns is None or modal is None:
-        if cfg.gain or cfg.delay_s:
-            why = (
-                f"vehicle.kind = {kind.name!r} names its columns from its built plant"
-                if kind.columns is None
-                else f"the sensors of bridge.kind = {scenario.bridge.kind!r} come from its "
-                "reduction"
-            )
-            notes.append(f"the [sensors] columns are checked when the model is built: {why}")
-        return None
+    if not (cfg.gain or cfg.delay_s) and (kind.columns is None or modal is None):
+        return None  # nothing to check, and the columns wait for the build
     c = scenario.contact
     profile = bool(c.wheel_out_of_round or c.wheel_flats) or (
         "irregularity" in kind.scenario_keys and scenario.irregularity.kind != "none"
     )
-    strains = list(modal.strain_fibres_m)
-    moments = bool(strains) and modal.flexural_rigidity_Nm2 is not None
-    bridge = bridge_columns(list(modal.sensors_m), strains, moments, lateral)
-    columns = [n for names in bridge.values() for n in names] + kind.columns(prepared, profile)
+    strains = list(scenario.bridge.strain_fibre_m)
+    if modal is not None:
+        sensors = list(modal.sensors_m)
+        strains = list(modal.strain_fibres_m)
+        moments = bool(strains) and modal.flexural_rigidity_Nm2 is not None
+    else:  # a library line: every other bridge's modes are known here (analytic_modal)
+        sensors, moments = library_sensor_names(scenario), False
+    bridge = bridge_columns(sensors, strains, moments, lateral)
+    if kind.columns is not None:
+        vehicle = kind.columns(prepared, profile)
+    else:
+        vehicle = _plant_columns(scenario, kind, prepared)
+    columns = [n for names in bridge.values() for n in names] + vehicle
     check_columns(cfg, columns)
     return tuple(columns)
+
+
+def _plant_columns(scenario: Scenario, kind: VehicleKind, prepared: Any) -> list[str]:
+    """The columns a multibody kind logs, from its plant built alone on a scratch builder."""
+    setup = VehicleSetup(
+        prepared=prepared,
+        vehicle=scenario.vehicle,
+        contact=scenario.contact,
+        gravity_mps2=scenario.simulation.gravity_mps2,
+        irregularity=None,
+        alignment=build_alignment(scenario),
+        modal=None,
+        irregularity_input=False,
+    )
+    handles = kind.build(DiagramBuilder(), setup)
+    return [name for port in handles.logged.values() for name in port.columns]
 
 
 def _check_stability(scenario: Scenario, steps: int, model: ModalModel | None) -> None:

@@ -251,10 +251,35 @@ def test_the_plan_lists_the_columns_the_built_model_logs(example, changes):
     assert plan.columns == tuple(c for p in model.logged.values() for c in p.columns)
 
 
-def test_a_multibody_kind_says_its_sensor_columns_wait_for_the_build():
-    sc = load_scenario(EXAMPLES / "sms_straight_empty_40kmh.toml").replace(
-        **{"sensors.gain": {"vehicle_car1_body_z_m": 1.1}}
+@pytest.mark.parametrize(
+    ("example", "column"),
+    [
+        # a multibody kind (its plant built alone) on a library FE line (sensors from its mesh)
+        ("bogie3d_mixed_line", "vehicle_bogie_z_m"),
+        # the two-car train on the straight CMS line, with a sensor of the scenario's own
+        ("sms_straight_empty_40kmh", "bridge_quarter_lateral_acceleration_mps2"),
+    ],
+)
+def test_a_multibody_kind_on_a_library_line_has_its_sensor_columns_checked_before_the_build(
+    example, column, monkeypatch
+):
+    # issue 22: the [sensors] columns of multibody kinds and library lines were checked only
+    # after the build (the CMS reduction and the Diagram); a misspelt one is now refused first
+    sc = load_scenario(EXAMPLES / f"{example}.toml").replace(
+        **{"bridge.sensors_m": {"quarter": 6.25}, "sensors.gain": {column: 1.1}}
     )
     plan = check_runnable(sc)
-    assert plan.columns is None
-    assert any("checked when the model is built" in n and "sms_train" in n for n in plan.notes)
+    assert column in plan.columns
+    _forbid_builds(monkeypatch)
+    with pytest.raises(ScenarioError, match=rf"sensors.gain.{column}x: unknown column.*did you"):
+        check_runnable(sc.replace(**{"sensors.gain": {column + "x": 1.1}}))
+
+
+def test_the_plan_of_a_multibody_kind_lists_the_columns_its_built_model_logs():
+    # the columns from the plant built alone equal those of the coupled model, bridge first
+    sc = load_scenario(EXAMPLES / "bogie3d_mixed_line.toml").replace(
+        **{"sensors.gain": {"bridge_span2_midspan_displacement_m": 1.1}, "bridge.n_modes": 10}
+    )
+    plan = check_runnable(sc)
+    model = build_coupled_model(sc)
+    assert plan.columns == tuple(c for p in model.logged.values() for c in p.columns)

@@ -60,10 +60,9 @@ from typing import Any
 import numpy as np
 
 from vbi import kinds
-from vbi.config import from_table
 from vbi.loop.dataset import Dataset
 from vbi.loop.signatures import Signatures
-from vbi.scenario import Scenario
+from vbi.scenario import Scenario, prepare_vehicle
 from vbi.systems.linear_vehicle import LinearVehicleModel
 
 #: the catalogue's names, in the order of the issue's table
@@ -173,10 +172,10 @@ class Candidate:
 
 
 def vehicle_model(scenario: Scenario) -> Any:
-    """The declared vehicle's description (a LinearVehicleModel for linear kinds)."""
-    kind = kinds.get_kind(scenario.vehicle.kind)
-    params = from_table(kind.parameters, scenario.vehicle.parameters, "vehicle.parameters")
-    return kind.prepare(params, scenario.vehicle)
+    """The declared vehicle's description (a LinearVehicleModel for linear kinds), prepared
+    once per ``[vehicle]`` table (:func:`vbi.scenario.prepare_vehicle`, which the run plan
+    uses too)."""
+    return prepare_vehicle(scenario)
 
 
 def _wheel_radius(scenario: Scenario) -> float | None:

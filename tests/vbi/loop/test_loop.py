@@ -39,8 +39,14 @@ def _assert_found(report, effect, target, expected, *, fall=0.70):
         got = first.parameters[name]
         if isinstance(value, int):
             assert got == value, name
-        else:
-            assert got == pytest.approx(value, rel=0.10), name
+            continue
+        sigma = first.uncertainty[name]
+        print(f"{first.candidate.label} {name}: {got:.6g} for {value:.6g} ({got / value - 1:+.2e}),"
+              f" standard uncertainty {sigma:.3g} ({sigma / abs(value):.2e})")  # fmt: skip
+        assert got == pytest.approx(value, rel=0.10), name  # the bound
+        # and within three of the fit's own standard uncertainties (the linearized covariance
+        # of the noise, vbi.loop.fit) of the truth, plus the fit's convergence (xtol 1e-6)
+        assert abs(got - value) <= 3.0 * sigma + 1e-5 * abs(value), (name, got, sigma)
     before, after = report.error_before["all"], report.error_after["all"]
     assert after <= (1.0 - fall) * before, (before, after)
     assert report.verdict == "explained"

@@ -80,6 +80,40 @@ def test_train_on_the_track_carries_each_cars_axle_load_shares(scenario):
     np.testing.assert_allclose(forces, np.repeat(share, 4), rtol=1.1e-13)
 
 
+TRAIN = EXAMPLE.with_name("railway_train_seed004_track.toml")
+
+
+def test_four_car_train_example_carries_each_axle_load_share(scenario):
+    # seed 004 sec. 3.3: the example's four CRH3 cars of Table 1, 25 m front axle to front
+    # axle (estimate, see the example), on the car example's girder and track (the same
+    # system: only the track's length and mode count differ), here on 49 m of embankment each
+    # side (the mesh of the two-car test above) with the front at 60 m: cars 1-2 partly on
+    # the girder, cars 3-4 on the embankment
+    train = load_scenario(TRAIN)
+    assert train.bridge == scenario.bridge
+    assert track_parameters(train.track).fastener_spacing_m == pytest.approx(0.625)
+    sc = train.replace(
+        **{
+            "track.slab": {"embankment_m": 49.0, "n_modes": 300},
+            "vehicle.start_m": 60.0,
+            "simulation.duration_s": 0.1,
+        }
+    )
+    model = build_coupled_model(sc)
+    ctx = model.diagram.CreateDefaultContext()
+    static_equilibrium(model, ctx)
+    sub = model.contact.GetMyContextFromRoot(ctx)
+    forces = model.contact.wheel_forces_port.Eval(sub)
+    p = RailwayCarParameters()
+    # each car statically determinate on its own four wheelsets (L1 = L2): every wheel carries
+    # (m_body / 4 + m_bogie / 2 + m_w) g = 66 217.5 N, on the girder or the embankment alike;
+    # measured 3.7e-12 relative (Zen, Haswell), 2.1e-12 (Prescott), 4.0e-12 (under pytest, BLAS
+    # threaded): the Newton solve's round-off on 16 contacts; 3x
+    share = 9.81 * (p.body_mass_kg / 4 + p.bogie_mass_kg / 2 + p.wheelset_mass_kg)
+    assert forces.shape == (16,)
+    np.testing.assert_allclose(forces, share, rtol=1.2e-11)
+
+
 def _offsets() -> np.ndarray:
     """Contact distances behind the front wheelset [m] (seed 004 Table 1 geometry)."""
     p = RailwayCarParameters()

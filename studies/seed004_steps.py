@@ -1,27 +1,33 @@
 """Seed 004's time-step study per component, from a finished study folder.
 
 The studies ``studies/seed004_steps_*.toml`` run seed 004's vehicle-track-bridge scenario by
-Newmark over the displacement steps of its Table 3 (each step logged). This module reads
-their stored series and computes, per case and component (car body, bogie, wheelset, rail,
-track slab, bridge), the maximum vertical acceleration, the calculation-accuracy deviation
-(sec. 3.4.1) and the calculation-stability deviation against the 1/1000 m step (sec. 3.4.2)
-with :mod:`vbi.seed004_indicators`; then the fit of eq 36 per component beside the paper's
-Table 4 (or 6) and the largest step within 20 % beside Table 5.
+Newmark over the displacement steps of its Table 3 (each step logged): one CRH3 car
+(``_speed``, ``_short_wave``, ``_long_wave``) or the paper's four-car train (``_train``: every
+group in one study, with the exponential RK4 and Drake's RK3 beside Newmark). This module
+reads their stored series and computes, per case and component (car body, bogie, wheelset,
+rail, track slab, bridge; a train's components over all its cars), the maximum vertical
+acceleration, the calculation-accuracy deviation (sec. 3.4.1) and the calculation-stability
+deviation against the 1/1000 m step of the same group (integrator, irregularity, speed; sec.
+3.4.2) with :mod:`vbi.seed004_indicators`; then the fit of eq 36 per component beside the
+paper's Table 4 (or 6) and the largest step within 20 % beside Table 5 (or 7).
 
 Command line::
 
     vbi study run studies/seed004_steps_speed.toml --out DIR
     python -m studies.seed004_steps DIR [--table 4|6] [--plot]
 
+``vbi study plot DIR`` draws the same figures for a seed 004 study (:func:`plot_steps`).
+
 References
 ----------
-.. [1] Seed 004, sec. 3.4 and 5, eq 36, Tables 3-6, Figures 9-12.
+.. [1] Seed 004, sec. 3.4 and 5, eq 36, Tables 3-7, Figures 9-12.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import re
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -42,7 +48,8 @@ from vbi.seed004_indicators import (
 )
 
 #: component -> the logged bodies (series prefix); displacement ``<prefix>_m`` or
-#: ``<prefix>_displacement_m``, acceleration ``<prefix>_acceleration_mps2``
+#: ``<prefix>_displacement_m``, acceleration ``<prefix>_acceleration_mps2``; a train's
+#: vehicle columns carry the car (``vehicle_car2_body_z_m``): all its cars are taken
 COMPONENTS: dict[str, tuple[str, ...]] = {
     "car body": ("vehicle_body_z",),
     "bogie": ("vehicle_bogie1_z", "vehicle_bogie2_z"),
@@ -86,20 +93,40 @@ TABLE_5_STABILITY = {
     "track slab": {200.0: 3.6e-4, 300.0: 2.4e-4, 400.0: 1.8e-4},
     "bridge": {200.0: 3.6e-4, 300.0: 2.4e-4, 400.0: 1.8e-4},
 }
+#: seed 004 Table 7 (300 km/h): limits of accuracy and stability [s] per irregularity (the
+#: short-wave and medium-long-wave states; the stability limit of the car body is "-")
+TABLE_7_ACCURACY = {
+    "sato_short_wave": {"car body": 5.9e-3, "bogie": 1.5e-3, "wheelset": 2.4e-4, "rail": 2.4e-4,
+                        "track slab": 2.4e-4, "bridge": 4.0e-4},
+    "german_low_interference": TABLE_5_ACCURACY,
+}  # fmt: skip
+TABLE_7_STABILITY = {
+    "sato_short_wave": {"bogie": 3.0e-4, "wheelset": 6.0e-5, "rail": 3.0e-5,
+                        "track slab": 2.4e-4, "bridge": 1.5e-4},
+    "german_low_interference": {"bogie": 2.0e-3, "wheelset": 2.0e-3, "rail": 1.5e-3,
+                                "track slab": 3.0e-4, "bridge": 1.0e-3},
+}  # fmt: skip
 SPEED_KEY = "vehicle.speed_kmh"
 STEP_KEY = "simulation.time_step_s"
+INTEGRATOR_KEY = "simulation.integrator"
+#: the study files' integrator where it is not swept (their ``[set]``)
+DEFAULT_INTEGRATOR = "newmark"
+#: a case's group: the time steps of one group form one curve (one stability reference)
+GROUP = ["integrator", "irregularity", "speed_kmh"]
 
 
-def _column(series: pd.DataFrame, prefix: str, kind: str) -> np.ndarray:
-    names = (
-        (f"{prefix}_m", f"{prefix}_displacement_m")
-        if kind == "displacement"
-        else (f"{prefix}_acceleration_mps2",)
-    )
-    for n in names:
-        if n in series.columns:
-            return series[n].to_numpy()
-    raise KeyError(f"the study's series lack {' or '.join(names)}: add it to [outputs] series")
+def _columns(series: pd.DataFrame, prefix: str, kind: str) -> list[np.ndarray]:
+    """The columns of ``prefix`` (of every car of a train: ``vehicle_<car>_...``)."""
+    suffixes = ("_m", "_displacement_m") if kind == "displacement" else ("_acceleration_mps2",)
+    head, _, body = prefix.partition("_")
+    for suffix in suffixes:
+        found = [series[n].to_numpy() for n in series.columns
+                 if n == prefix + suffix or (head == "vehicle" and re.fullmatch(
+                     rf"vehicle_car\d+_{re.escape(body + suffix)}", n))]  # fmt: skip
+        if found:
+            return found
+    names = " or ".join(prefix + x for x in suffixes)
+    raise KeyError(f"the study's series lack {names}: add it to [outputs] series")
 
 
 def component_indicators(series: pd.DataFrame) -> dict[str, tuple[float, float]]:
@@ -112,23 +139,39 @@ def component_indicators(series: pd.DataFrame) -> dict[str, tuple[float, float]]
         raise ValueError("the series are not sampled uniformly: log every step")
     out = {}
     for name, prefixes in COMPONENTS.items():
-        a = np.column_stack([_column(series, p, "acceleration") for p in prefixes])
-        x = np.column_stack([_column(series, p, "displacement") for p in prefixes])
+        a = np.column_stack([c for p in prefixes for c in _columns(series, p, "acceleration")])
+        x = np.column_stack([c for p in prefixes for c in _columns(series, p, "displacement")])
         out[name] = (float(np.max(np.abs(a[1:-1]))), accuracy_deviation(a, x, dt))
     return out
 
 
+def irregularity_label(case: pd.Series) -> str:
+    """``"none"`` for a smooth rail (no ``irregularity.kind = "psd"`` swept, or its
+    ``irregularity.scale`` 0), else the swept ``irregularity.psd``; ``"fixed"`` where the
+    study file sets the irregularity for every case (its name says which)."""
+    if "irregularity.scale" in case and float(case["irregularity.scale"]) == 0.0:
+        return "none"
+    if "irregularity.psd" not in case:
+        return "fixed"
+    return str(case["irregularity.psd"])
+
+
 def step_table(out_dir: str | Path) -> pd.DataFrame:
-    """One row per finished case and component: speed [km/h], time step [s], displacement
-    step [m], peak acceleration [m/s^2], accuracy and stability deviations [-]."""
+    """One row per finished case and component: integrator, irregularity
+    (:func:`irregularity_label`), speed [km/h], time step [s], displacement step [m], peak
+    acceleration [m/s^2], accuracy and stability deviations [-] (the stability against the
+    1/1000 m case of the same integrator, irregularity and speed; NaN without one)."""
     table = load_table(out_dir, warn=False)
     done = table[table.status == "done"]
     rows = []
     for _, case in done.iterrows():
         speed = float(case[SPEED_KEY]) if SPEED_KEY in case else math.nan
         h = float(case[STEP_KEY])
+        integrator = str(case[INTEGRATOR_KEY]) if INTEGRATOR_KEY in case else DEFAULT_INTEGRATOR
+        irregularity = irregularity_label(case)
         for comp, (peak, eta) in component_indicators(read_series(out_dir, case["key"])).items():
             rows.append({
+                "integrator": integrator, "irregularity": irregularity,
                 "speed_kmh": speed, "time_step_s": h, "displacement_step_m": h * speed / 3.6,
                 "component": comp, "peak_mps2": peak, "accuracy_deviation": eta,
             })  # fmt: skip
@@ -136,14 +179,14 @@ def step_table(out_dir: str | Path) -> pd.DataFrame:
     if steps.empty:
         raise ValueError(f"{out_dir}: no finished case to evaluate")
     stab = np.full(len(steps), math.nan)
-    for _, part in steps.groupby(["speed_kmh", "component"]):
+    for _, part in steps.groupby([*GROUP, "component"]):
         dx = part.displacement_step_m.to_numpy()
         ref = int(np.argmin(np.abs(np.log(dx / STABILITY_DISPLACEMENT_STEP_M))))
         if abs(math.log(dx[ref] / STABILITY_DISPLACEMENT_STEP_M)) < 1e-6:
             peaks = part.peak_mps2.to_numpy()
             stab[part.index] = stability_deviation(peaks, peaks[ref])
     steps["stability_deviation"] = stab
-    return steps.sort_values(["component", "speed_kmh", "time_step_s"]).reset_index(drop=True)
+    return steps.sort_values([*GROUP, "component", "time_step_s"]).reset_index(drop=True)
 
 
 def fit_table(steps: pd.DataFrame, paper: dict[str, tuple[float, float, float]] = TABLE_4):
@@ -163,29 +206,81 @@ def fit_table(steps: pd.DataFrame, paper: dict[str, tuple[float, float, float]] 
     return pd.DataFrame(rows)
 
 
+def paper_limits(irregularity: str, speed: float, comp: str) -> tuple[float, float]:
+    """The paper's (accuracy, stability) limits [s] of Newmark for a component: Table 7 for
+    the irregularities at 300 km/h, Table 5 otherwise (NaN where it gives none)."""
+    if irregularity in TABLE_7_ACCURACY:
+        return (TABLE_7_ACCURACY[irregularity][comp],
+                TABLE_7_STABILITY[irregularity].get(comp, math.nan))  # fmt: skip
+    return TABLE_5_ACCURACY[comp], TABLE_5_STABILITY.get(comp, {}).get(speed, math.nan)
+
+
 def limits_table(steps: pd.DataFrame, limit: float = CRITERION) -> pd.DataFrame:
-    """Per speed and component: the largest computed step [s] within ``limit`` for the
-    accuracy and the stability deviation, beside the paper's Table 5."""
+    """Per group (integrator, irregularity, speed) and component: the largest computed step
+    [s] within ``limit`` for the accuracy and the stability deviation, beside the paper's
+    Newmark limits (:func:`paper_limits`: Table 5 or 7)."""
     rows = []
-    for (speed, comp), part in steps.groupby(["speed_kmh", "component"], sort=False):
+    for (integ, irr, speed, comp), part in steps.groupby([*GROUP, "component"], sort=False):
+        paper = paper_limits(irr, speed, comp)
         rows.append({
-            "speed_kmh": speed, "component": comp,
+            "integrator": integ, "irregularity": irr, "speed_kmh": speed, "component": comp,
             "accuracy_limit_s": largest_step_within(part.time_step_s, part.accuracy_deviation,
                                                     limit),
             "stability_limit_s": largest_step_within(part.time_step_s,
                                                      part.stability_deviation, limit),
-            "paper_accuracy_limit_s": TABLE_5_ACCURACY[comp],
-            "paper_stability_limit_s": TABLE_5_STABILITY.get(comp, {}).get(speed, math.nan),
+            "paper_accuracy_limit_s": paper[0], "paper_stability_limit_s": paper[1],
         })  # fmt: skip
     order = {c: i for i, c in enumerate(COMPONENTS)}
     out = pd.DataFrame(rows)
-    return out.sort_values(["speed_kmh", "component"], key=lambda s: s.map(order) if
+    return out.sort_values([*GROUP, "component"], key=lambda s: s.map(order) if
                            s.name == "component" else s).reset_index(drop=True)  # fmt: skip
 
 
+def fit_groups(steps: pd.DataFrame, table: str | None = None) -> pd.DataFrame:
+    """:func:`fit_table` per integrator and irregularity (over its speeds), beside Table 6 for
+    the short-wave irregularity and Table 4 otherwise (sec. 5.2.1: the medium-long-wave fits
+    are "consistent with" the smooth ones), or beside ``table`` ("4" or "6") for all."""
+    parts = []
+    for (integ, irr), part in steps.groupby(["integrator", "irregularity"], sort=False):
+        if part.time_step_s.nunique() < 3:
+            continue  # eq 36 needs three steps
+        paper = {"4": TABLE_4, "6": TABLE_6}.get(
+            table or "", TABLE_6 if irr == "sato_short_wave" else TABLE_4
+        )
+        fits = fit_table(part, paper)
+        fits.insert(0, "irregularity", irr)
+        fits.insert(0, "integrator", integ)
+        parts.append(fits)
+    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
+
+
+def integrator_table(limits: pd.DataFrame) -> pd.DataFrame:
+    """Per component, the largest step within 20 % [s] of every integrator (accuracy and
+    stability, one column each) on the smooth rail at 300 km/h (or the study's one case),
+    beside the paper's Newmark limits (Table 5): issue 23 item 7."""
+    sub = limits[limits.irregularity.isin(["none", "fixed"])]
+    if 300.0 in set(sub.speed_kmh):
+        sub = sub[sub.speed_kmh == 300.0]
+    wide = sub.pivot_table(
+        index="component", columns="integrator", values=["accuracy_limit_s",
+                                                         "stability_limit_s"], sort=False,
+    )  # fmt: skip
+    wide.columns = [f"{integ} {what.split('_')[0]} [s]" for what, integ in wide.columns]
+    paper = sub.drop_duplicates("component").set_index("component")
+    wide["paper accuracy [s]"] = paper.paper_accuracy_limit_s
+    wide["paper stability [s]"] = paper.paper_stability_limit_s
+    return wide.reindex([c for c in COMPONENTS if c in wide.index])
+
+
+def _group_label(row: pd.Series, varying: list[str]) -> str:
+    parts = [f"{row[k]:g} km/h" if k == "speed_kmh" else str(row[k]) for k in varying]
+    return ", ".join(parts) or "study"
+
+
 def plot_steps(steps: pd.DataFrame, fits: pd.DataFrame, folder: str | Path) -> list[Path]:
-    """Figures like seed 004's 9 and 10: per component (one panel each) the accuracy deviation
-    [%] with the fit of eq 36, and the maximum acceleration [m/s^2], against the step [s]."""
+    """Figures like seed 004's 9-13: per component (one panel each) the accuracy deviation
+    [%] with the fit of eq 36, the stability deviation [%], and the maximum acceleration
+    [m/s^2], against the step [s]; one curve per group (integrator, irregularity, speed)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -193,27 +288,36 @@ def plot_steps(steps: pd.DataFrame, fits: pd.DataFrame, folder: str | Path) -> l
 
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
+    varying = [k for k in GROUP if steps[k].nunique() > 1]
     files = []
     for what, column, unit in (
         ("accuracy", "accuracy_deviation", "accuracy deviation [%]"),
+        ("stability", "stability_deviation", "stability deviation [%]"),
         ("peak", "peak_mps2", "max. vertical acceleration [m/s^2]"),
     ):
-        fig, axes = plt.subplots(2, 3, figsize=(11, 6.5), layout="constrained")
+        fig, axes = plt.subplots(2, 3, figsize=(12, 7), layout="constrained")
         for ax, comp in zip(axes.flat, COMPONENTS, strict=True):
             part = steps[steps.component == comp]
-            for speed, p in part.groupby("speed_kmh"):
-                y = 100.0 * p[column] if what == "accuracy" else p[column]
-                ax.semilogx(p.time_step_s, y, "o", ms=4, label=f"{speed:g} km/h")
-            if what == "accuracy":
-                f = fits[fits.component == comp].iloc[0]
+            for _, p in part.groupby(GROUP, sort=False):
+                y = p[column] if what == "peak" else 100.0 * p[column]
+                ax.semilogx(p.time_step_s, y, "o-", ms=4, lw=0.8,
+                            label=_group_label(p.iloc[0], varying))  # fmt: skip
+            if what == "accuracy" and not fits.empty:
                 t = np.geomspace(part.time_step_s.min(), part.time_step_s.max(), 200)
-                ax.semilogx(t, f.a_pct * np.exp(f.b_per_s * t) + f.c_pct, "k-", lw=1,
-                            label="eq 36 fit")  # fmt: skip
+                for _, f in fits[fits.component == comp].iterrows():
+                    name = "eq 36 fit" if "integrator" not in f else (
+                        f"eq 36 fit, {f.integrator}, {f.irregularity}")  # fmt: skip
+                    ax.semilogx(t, f.a_pct * np.exp(f.b_per_s * t) + f.c_pct, "--", lw=1,
+                                label=name)  # fmt: skip
+            if what != "peak":
+                ax.axhline(100.0 * CRITERION, color="k", lw=0.6)
+                if what == "stability":
+                    ax.axhline(-100.0 * CRITERION, color="k", lw=0.6)
             ax.set_title(comp)
             ax.set_xlabel("time step [s]")
             ax.set_ylabel(unit)
             ax.grid(True, alpha=0.3)
-        axes.flat[0].legend(fontsize="small")
+        axes.flat[0].legend(fontsize="x-small")
         path = folder / f"seed004_{what}_vs_step.png"
         fig.savefig(path, dpi=110)
         plt.close(fig)
@@ -221,27 +325,42 @@ def plot_steps(steps: pd.DataFrame, fits: pd.DataFrame, folder: str | Path) -> l
     return files
 
 
+def plot_folder(out_dir: str | Path) -> list[Path]:
+    """The figures of :func:`plot_steps` for a finished seed 004 study folder, in
+    ``DIR/figures`` (``vbi study plot`` calls this for a study named ``seed004_steps*``)."""
+    steps = step_table(out_dir)
+    return plot_steps(steps, fit_groups(steps), Path(out_dir) / "figures")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Print the step, fit and limit tables of a finished seed 004 study folder."""
     p = argparse.ArgumentParser(prog="python -m studies.seed004_steps", description=__doc__)
     p.add_argument("dir", help="folder of a finished studies/seed004_steps_*.toml run")
-    p.add_argument("--table", choices=("4", "6"), default="4", help="the paper's fit table")
+    p.add_argument(
+        "--table", choices=("4", "6"), default=None,
+        help="the paper's fit table (default: 6 for the short wave, else 4)",
+    )  # fmt: skip
     p.add_argument("--plot", action="store_true", help="figures in DIR/figures")
     args = p.parse_args(argv)
     try:
         read_manifest(args.dir)
         steps = step_table(args.dir)
-        fits = fit_table(steps, TABLE_4 if args.table == "4" else TABLE_6)
+        fits = fit_groups(steps, args.table)
     except (OSError, ValueError, KeyError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
-    with pd.option_context("display.width", 160, "display.max_rows", 500,
+    limits = limits_table(steps)
+    with pd.option_context("display.width", 200, "display.max_rows", 1000,
+                           "display.max_columns", None,
                            "display.float_format", "{:.4g}".format):  # fmt: skip
         print(steps.to_string(index=False))
-        print(f"\neq 36 fitted per component, beside the paper's Table {args.table}:")
+        print("\neq 36 fitted per component, beside the paper's Table 4 (6 for the short wave):")
         print(fits.to_string(index=False))
-        print("\nlargest step within 20 %, beside the paper's Table 5:")
-        print(limits_table(steps).to_string(index=False))
+        print("\nlargest step within 20 %, beside the paper's Table 5 (7 for the irregularities):")
+        print(limits.to_string(index=False))
+        if limits.integrator.nunique() > 1:
+            print("\nper integrator, the largest step within 20 % (smooth rail, 300 km/h):")
+            print(integrator_table(limits).to_string())
     if args.plot:
         for f in plot_steps(steps, fits, Path(args.dir) / "figures"):
             print(f"wrote {f}")

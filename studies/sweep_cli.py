@@ -56,7 +56,8 @@ def add_study_parser(sub) -> None:
     status.set_defaults(func=cmd_status)
     plot = ssub.add_parser(
         "plot",
-        help="each output against the first swept parameter (PNG files in DIR/figures)",
+        help="each output against the first swept parameter (PNG files in DIR/figures); a seed 004 "
+        "time-step study also its figures per component",
     )
     plot.add_argument("dir", help="study folder")
     plot.add_argument(
@@ -148,6 +149,10 @@ def cmd_plot(args: argparse.Namespace) -> int:
     paths = plot_study(table, m["keys"], m["summary"], figures)
     if getattr(args, "normalized", False):
         paths.append(plot_normalized(table, m["keys"], m["summary"], figures / "normalized.png"))
+    if str(m["name"]).startswith("seed004_steps"):  # seed 004's per-component figures
+        from studies.seed004_steps import plot_folder
+
+        paths += plot_folder(args.dir)
     for path in paths:
         print(f"  wrote {path}")
     return 0

@@ -244,6 +244,47 @@ def test_study_files_hold_table_3s_steps(name):
     assert len(cases) == 10 * len(speeds)
 
 
+TRAIN_STUDY = ROOT / "studies" / "seed004_steps_train.toml"
+
+
+def test_train_study_file_holds_its_groups_at_table_3s_steps():
+    # not slow (the file read, not its 56 cases checked): every group of
+    # studies/seed004_steps_train.toml (integrator, speed, irregularity) holds Table 3's
+    # dx = 1/5 ... 1/1000 m at t = dx / v, each logged (output rate 1 / t)
+    import tomllib
+
+    p = tomllib.loads(TRAIN_STUDY.read_text(encoding="utf-8"))["parameters"]
+    table3 = [1 / n for n in (5, 10, 20, 50, 100, 200, 500, 1000)]
+    groups: dict[tuple, list[float]] = {}
+    for i, h in enumerate(p["simulation.time_step_s"]):
+        speed = p["vehicle.speed_kmh"][i]
+        assert p["simulation.output_rate_hz"][i] * h == pytest.approx(1.0, abs=1e-12)
+        irr = p["irregularity.psd"][i] if p["irregularity.scale"][i] else "none"
+        groups.setdefault((p["simulation.integrator"][i], speed, irr), []).append(h * speed / 3.6)
+    assert sorted(groups) == sorted(
+        [("newmark", v, "none") for v in (200.0, 300.0, 400.0)]
+        + [("newmark", 300.0, "sato_short_wave"), ("newmark", 300.0, "german_low_interference")]
+        + [("exponential_rk4", 300.0, "none"), ("runge_kutta3", 300.0, "none")]
+    )
+    for dx in groups.values():
+        np.testing.assert_allclose(sorted(dx, reverse=True), table3, rtol=1e-12)
+
+
+@pytest.mark.slow
+def test_train_study_refuses_rk3_where_the_track_modes_leave_its_region():
+    # ~40 s under load (56 cases checked): Drake's RK3 is refused before any run at the steps
+    # whose 2 pi f h puts a track mode outside its stability region (the package's check:
+    # at most 2.64e-5 s with 840 modes to 4.3 kHz), every other case is valid
+    from studies.sweep_cases import resolve_cases
+
+    for c in resolve_cases(load_study(TRAIN_STUDY)):
+        h = c.values["simulation.time_step_s"]
+        refused = c.values["simulation.integrator"] == "runge_kutta3" and h > 2.64e-5
+        assert bool(c.invalid) == refused, (c.values, c.invalid)
+        if refused:
+            assert "is unstable for bridge mode" in c.invalid
+
+
 def test_a_folder_that_is_no_study_is_named(tmp_path, capsys):
     from studies.seed004_steps import main
 

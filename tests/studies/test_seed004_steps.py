@@ -317,3 +317,60 @@ def test_short_wave_limit_of_the_wheelset_rail_and_slab_is_the_papers(short_wave
         assert 2.4e-4 <= limits[comp] <= 2.4e-4 * ONE_STEP, limits[comp]
     else:
         assert limits[comp] == pytest.approx(2.4e-4, rel=1e-9), limits[comp]
+
+
+def _synthetic_steps(groups):
+    """A step table as :func:`step_table` makes it, each group's deviations on eq 36 with
+    Table 4's parameters (Table 6's for the short wave), its peaks constant."""
+    import pandas as pd
+
+    from studies.seed004_steps import TABLE_6
+    from vbi.seed004_indicators import deviation_curve
+
+    rows = []
+    for integ, irr, speed in groups:
+        paper = TABLE_6 if irr == "sato_short_wave" else TABLE_4
+        for dx in (1 / 5, 1 / 10, 1 / 20, 1 / 50, 1 / 100, 1 / 1000):
+            h = dx / (speed / 3.6)
+            for comp in COMPONENTS:
+                eta = float(deviation_curve(h, *paper[comp])) / 100.0
+                rows.append({"integrator": integ, "irregularity": irr, "speed_kmh": speed,
+                             "time_step_s": h, "displacement_step_m": dx, "component": comp,
+                             "peak_mps2": 1.0, "accuracy_deviation": eta,
+                             "stability_deviation": 0.0})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+GROUPS = [("newmark", "none", 300.0), ("newmark", "sato_short_wave", 300.0),
+          ("exponential_rk4", "none", 300.0)]  # fmt: skip
+
+
+def test_fits_per_group_recover_eq_36(tmp_path):
+    # not slow (0.4 s): deviations on eq 36 exactly (Table 4 smooth, Table 6 short wave): the
+    # fit of each group (integrator, irregularity) recovers its step at 20 %
+    # (fitted_step_limit of the paper's parameters); the per-integrator table per component
+    from studies.seed004_steps import fit_groups, integrator_table
+
+    steps = _synthetic_steps(GROUPS)
+    fits = fit_groups(steps[steps.integrator == "newmark"])
+    assert len(fits) == 2 * len(COMPONENTS)
+    for _, f in fits.iterrows():
+        # measured within 2e-6 relative (the fit's tolerance on exact data); 10x
+        assert f.fit_limit_s == pytest.approx(f.paper_fit_limit_s, rel=2e-5), f.to_dict()
+        assert (f.paper_a_pct == TABLE_4[f.component][0]) == (f.irregularity == "none")
+    limits = limits_table(steps)
+    table = integrator_table(limits)
+    assert list(table.index) == list(COMPONENTS)
+    assert {"newmark accuracy [s]", "exponential_rk4 stability [s]"} <= set(table.columns)
+
+
+@pytest.mark.slow
+def test_figures_have_a_panel_per_component(tmp_path):
+    # slow: matplotlib's layout of 18 log-axis panels takes 5-20 s on a loaded machine
+    from studies.seed004_steps import fit_groups, plot_steps
+
+    steps = _synthetic_steps(GROUPS)
+    files = plot_steps(steps, fit_groups(steps), tmp_path)
+    assert [f.name for f in files] == [f"seed004_{w}_vs_step.png" for w in
+                                       ("accuracy", "stability", "peak")]  # fmt: skip
+    assert all(f.stat().st_size > 10_000 for f in files)

@@ -24,17 +24,29 @@ def scenario():
     return load_scenario(EXAMPLE)
 
 
-def test_car_on_the_track_carries_its_axle_load_shares(scenario):
-    sc = scenario.replace(**{"vehicle.start_m": 25.0})  # the car on the bridge
+def _static_wheel_forces(sc):
+    """The coupled model of ``sc``, its contact system's context and the wheel loads [N] in
+    static equilibrium."""
     model = build_coupled_model(sc)
     ctx = model.diagram.CreateDefaultContext()
     static_equilibrium(model, ctx)
     sub = model.contact.GetMyContextFromRoot(ctx)
-    forces = model.contact.wheel_forces_port.Eval(sub)
+    return model, sub, model.contact.wheel_forces_port.Eval(sub)
+
+
+def _share(body_mass_kg=None):
+    """A wheel's share of seed 004's symmetric car [N]: (m_body / 4 + m_bogie / 2 + m_w) g."""
     p = RailwayCarParameters()
+    body = p.body_mass_kg if body_mass_kg is None else body_mass_kg
+    return 9.81 * (body / 4 + p.bogie_mass_kg / 2 + p.wheelset_mass_kg)
+
+
+def test_car_on_the_track_carries_its_axle_load_shares(scenario):
+    sc = scenario.replace(**{"vehicle.start_m": 25.0})  # the car on the bridge
+    model, sub, forces = _static_wheel_forces(sc)
     # symmetric car (L1 = L2), statically determinate on its two bogies and four wheelsets:
     # each wheel carries (m_body / 4 + m_bogie / 2 + m_w) g whatever the track's stiffness
-    share = 9.81 * (p.body_mass_kg / 4 + p.bogie_mass_kg / 2 + p.wheelset_mass_kg)
+    share = _share()
     # measured 2.8e-13 (Zen, Haswell), 2.2e-13 (Prescott): the Newton solve's round-off; 3.6x
     np.testing.assert_allclose(forces, share, rtol=1e-12)
     # the rail under the wheels: the modal static deflection against the full FE track under
@@ -67,14 +79,8 @@ def test_train_on_the_track_carries_each_cars_axle_load_shares(scenario):
             "vehicle.start_m": 20.0,
         }
     )
-    model = build_coupled_model(sc)
-    ctx = model.diagram.CreateDefaultContext()
-    static_equilibrium(model, ctx)
-    forces = model.contact.wheel_forces_port.Eval(model.contact.GetMyContextFromRoot(ctx))
-    p = RailwayCarParameters()
-    share = 9.81 * (
-        np.array([p.body_mass_kg, 24800.0]) / 4 + p.bogie_mass_kg / 2 + p.wheelset_mass_kg
-    )
+    forces = _static_wheel_forces(sc)[2]
+    share = _share(np.array([RailwayCarParameters().body_mass_kg, 24800.0]))
     # each car statically determinate on its own wheelsets, whatever the track: measured
     # 2.4e-14 (Zen, Haswell), 3.7e-14 (Prescott); 3x
     np.testing.assert_allclose(forces, np.repeat(share, 4), rtol=1.1e-13)
@@ -99,17 +105,12 @@ def test_four_car_train_example_carries_each_axle_load_share(scenario):
             "simulation.duration_s": 0.1,
         }
     )
-    model = build_coupled_model(sc)
-    ctx = model.diagram.CreateDefaultContext()
-    static_equilibrium(model, ctx)
-    sub = model.contact.GetMyContextFromRoot(ctx)
-    forces = model.contact.wheel_forces_port.Eval(sub)
-    p = RailwayCarParameters()
+    forces = _static_wheel_forces(sc)[2]
     # each car statically determinate on its own four wheelsets (L1 = L2): every wheel carries
     # (m_body / 4 + m_bogie / 2 + m_w) g = 66 217.5 N, on the girder or the embankment alike;
     # measured 3.7e-12 relative (Zen, Haswell), 2.1e-12 (Prescott), 4.0e-12 (under pytest, BLAS
     # threaded): the Newton solve's round-off on 16 contacts; 3x
-    share = 9.81 * (p.body_mass_kg / 4 + p.bogie_mass_kg / 2 + p.wheelset_mass_kg)
+    share = _share()
     assert forces.shape == (16,)
     np.testing.assert_allclose(forces, share, rtol=1.2e-11)
 

@@ -18,14 +18,23 @@ mode 408 leaving RK3's stability region beyond it) and
 ``radau3`` fixed at 0.1 ms. The reference is ``exponential_rk4`` at 5 us (its error against
 2.5 us measured and printed). All routes log at 2 kHz, so their samples coincide.
 
+The ``train`` case runs, beside the baseline, each integrator at the step its time-step
+study on the train recommends (issue 23 item 7, ``studies/seed004_steps_train.toml``): the
+largest of Table 3's steps that keeps every component within 20 % in both of seed 004's
+deviations at 300 km/h on the smooth rail (:data:`TRAIN_STEPS`, measured; ``--study DIR``
+reads them from a finished study folder instead), and ``radau3`` (not in the study: 0.12 s
+per step at 0.12 ms on the train's 1720 states) at 0.12 ms; the baseline is
+``exponential_rk4`` at 0.12 ms, the reference ``exponential_rk4`` at 6 us (checked against
+3 us), all logged every 0.48 ms (:data:`TRAIN_PERIOD_S`).
+
 Each row: states, microseconds per derivative (Drake: the fused Diagram's
 ``CalcTimeDerivatives`` at a new time each call; the exponential and Newmark routes: wall time
 per step and per contact-law evaluation), wall time, real-time factor, wall-time ratio to the
 baseline, and the largest error against the reference relative to its range (wheel force) or
 peak (rail and girder mid-span accelerations, car-body acceleration).
 
-Run: ``python benchmarks/bench_vtb.py [car] [train] [--quick]`` (``--quick``: 0.1 s and no
-``radau3``).
+Run: ``python benchmarks/bench_vtb.py [car] [train] [--quick] [--study DIR]`` (``--quick``:
+0.1 s and no ``radau3``).
 """
 
 from __future__ import annotations
@@ -59,6 +68,13 @@ ROUTES = (  # (integrator, step [s])
     ("runge_kutta3", 2.5e-5),
     ("radau3", 1e-4),
 )
+#: integrator -> the step [s] the train's study recommends (see the module docstring):
+#: measured with studies/seed004_steps_train.toml (Newmark limited by the rail's accuracy,
+#: RK3 by its stability check, the exponential RK4 by the rail's stability deviation)
+TRAIN_STEPS = {"newmark": 1.2e-4, "exponential_rk4": 2.4e-4, "runge_kutta3": 2.4e-5}
+#: the train's output period [s]: a whole number of every train route's steps (Table 3's
+#: 2.4e-4, 1.2e-4, 2.4e-5 s and the 6 and 3 us references), so that no step is shortened
+TRAIN_PERIOD_S = 4.8e-4
 REFERENCE = ("exponential_rk4", 5e-6)
 CHECK = ("exponential_rk4", 2.5e-6)
 
@@ -79,7 +95,35 @@ def scenario(case: str, duration: float):
     # from the rail's end), cars 2 and 3 on the girder
     sc = load_scenario(EXAMPLES / "railway_train_seed004_track.toml")
     common["vehicle.start_m"] = 40.0
+    common["simulation.output_rate_hz"] = 1.0 / TRAIN_PERIOD_S
     return sc.replace(**common, **{"track.slab": {"embankment_m": 60.25, "n_modes": 840}})
+
+
+def recommended_steps(study_dir: str | None) -> dict[str, float]:
+    """Integrator -> the largest computed step [s] within 20 % for every component and both
+    deviations (smooth rail, 300 km/h) of a finished train study; :data:`TRAIN_STEPS`
+    without one."""
+    if study_dir is None:
+        return dict(TRAIN_STEPS)
+    from studies.seed004_steps import integrator_table, limits_table, step_table
+
+    table = integrator_table(limits_table(step_table(study_dir)))
+    out = {}
+    for integ in TRAIN_STEPS:
+        cols = [c for c in table.columns if c.startswith(f"{integ} ")]
+        if cols:
+            out[integ] = float(table[cols].min().min())
+    return out
+
+
+def routes(case: str, study_dir: str | None) -> list[tuple[str, float]]:
+    """(integrator, step [s]) of the case: :data:`ROUTES` for the car; for the train the
+    baseline, each integrator at its recommended step and ``radau3`` at 0.12 ms."""
+    if case == "car":
+        return list(ROUTES)
+    steps = recommended_steps(study_dir)
+    base = ("exponential_rk4", 1.2e-4)  # the car's baseline step shortened to divide the period
+    return [base, *((k, h) for k, h in steps.items() if h > 0.0), ("radau3", 1.2e-4)]
 
 
 def drake_us(sc, n_calls: int = 200) -> float:
@@ -116,19 +160,21 @@ def run(sc, integrator: str, step: float):
     )
 
 
-def bench_case(case: str, quick: bool) -> None:
+def bench_case(case: str, quick: bool, study_dir: str | None = None) -> None:
     duration = 0.1 if quick else 0.3
     sc = scenario(case, duration)
     t0 = time.perf_counter()
-    ref = run(sc, *REFERENCE).data
+    reference, check_route = (REFERENCE, CHECK) if case == "car" else (
+        ("exponential_rk4", 6e-6), ("exponential_rk4", 3e-6))  # fmt: skip
+    ref = run(sc, *reference).data
     t_ref = time.perf_counter() - t0
-    check = errors(run(sc, *CHECK).data, ref) if not quick else {}
+    check = errors(run(sc, *check_route).data, ref) if not quick else {}
     n_states = build_coupled_model(sc).diagram.CreateDefaultContext().num_continuous_states()
     print(f"== {case}: {n_states} states, {duration:g} s at 300 km/h, {os.cpu_count()} cores")
-    print(f"   reference {REFERENCE[0]} at {REFERENCE[1] * 1e6:g} us ({t_ref:.1f} s)", end="")
+    print(f"   reference {reference[0]} at {reference[1] * 1e6:g} us ({t_ref:.1f} s)", end="")
     if check:
-        print(", its error against 2.5 us: " + ", ".join(f"{k} {v:.1e}" for k, v in
-                                                        check.items()))  # fmt: skip
+        pairs = ", ".join(f"{k} {v:.1e}" for k, v in check.items())
+        print(f", its error against {check_route[1] * 1e6:g} us: {pairs}")
     else:
         print()
     print(
@@ -137,7 +183,7 @@ def bench_case(case: str, quick: bool) -> None:
     )
     base = None
     us_drake = None
-    for integrator, step in ROUTES:
+    for integrator, step in routes(case, study_dir):
         if quick and integrator == "radau3":
             continue
         res = run(sc, integrator, step)
@@ -152,7 +198,9 @@ def bench_case(case: str, quick: bool) -> None:
         base = base or wall
         err = errors(res.data, ref)
         print(
-            f"   {integrator:16s} {step * 1e6:5.1f}us {wall / steps * 1e6:9.1f} "
+            # the step taken: the exponential and Newmark routes shorten it to divide the
+            # 0.5 ms output period (0.12 ms -> 0.1 ms)
+            f"   {integrator:16s} {duration / steps * 1e6:5.1f}us {wall / steps * 1e6:9.1f} "
             f"{per_deriv:9.1f} {wall:8.2f} {wall / duration:7.2f} {wall / base:6.2f} "
             + " ".join(f"{v:9.1e}" for v in err.values())
         )
@@ -160,11 +208,12 @@ def bench_case(case: str, quick: bool) -> None:
 
 def main(argv: list[str]) -> None:
     quick = "--quick" in argv
-    cases = [a for a in argv if not a.startswith("--")] or ["car"]
+    study_dir = argv[argv.index("--study") + 1] if "--study" in argv else None
+    cases = [a for a in argv if not a.startswith("--") and a != study_dir] or ["car"]
     load = os.getloadavg()
     print(f"machine: {os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f}")
     for case in cases:
-        bench_case(case, quick)
+        bench_case(case, quick, study_dir)
 
 
 if __name__ == "__main__":

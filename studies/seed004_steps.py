@@ -277,6 +277,10 @@ def _group_label(row: pd.Series, varying: list[str]) -> str:
     return ", ".join(parts) or "study"
 
 
+#: the deviation panels' scale ends here [%] (beyond: a run that diverged)
+CLIP_PERCENT = 150.0
+
+
 def plot_steps(steps: pd.DataFrame, fits: pd.DataFrame, folder: str | Path) -> list[Path]:
     """Figures like seed 004's 9-13: per component (one panel each) the accuracy deviation
     [%] with the fit of eq 36, the stability deviation [%], and the maximum acceleration
@@ -309,11 +313,18 @@ def plot_steps(steps: pd.DataFrame, fits: pd.DataFrame, folder: str | Path) -> l
                         f"eq 36 fit, {f.integrator}, {f.irregularity}")  # fmt: skip
                     ax.semilogx(t, f.a_pct * np.exp(f.b_per_s * t) + f.c_pct, "--", lw=1,
                                 label=name)  # fmt: skip
+            title = comp
             if what != "peak":
                 ax.axhline(100.0 * CRITERION, color="k", lw=0.6)
                 if what == "stability":
                     ax.axhline(-100.0 * CRITERION, color="k", lw=0.6)
-            ax.set_title(comp)
+                values = 100.0 * part[column].to_numpy(dtype=float)
+                if np.nanmax(np.abs(values), initial=0.0) > CLIP_PERCENT:
+                    # a diverged run (the exponential RK4's explicit contact) off the scale
+                    low = max(np.nanmin(values), -CLIP_PERCENT)
+                    ax.set_ylim(low - 5.0, min(np.nanmax(values), CLIP_PERCENT) + 5.0)
+                    title += f" (clipped at {CLIP_PERCENT:g} %)"
+            ax.set_title(title)
             ax.set_xlabel("time step [s]")
             ax.set_ylabel(unit)
             ax.grid(True, alpha=0.3)

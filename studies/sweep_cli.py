@@ -57,7 +57,7 @@ def add_study_parser(sub) -> None:
     plot = ssub.add_parser(
         "plot",
         help="each output against the first swept parameter (PNG files in DIR/figures); a seed 004 "
-        "time-step study also its figures per component",
+        "time-step study: its figures per component instead",
     )
     plot.add_argument("dir", help="study folder")
     plot.add_argument(
@@ -146,13 +146,16 @@ def cmd_plot(args: argparse.Namespace) -> int:
     if not (table.status == "done").any():
         raise ValueError(f"{args.dir}: no case is done yet: nothing to plot")
     figures = Path(args.dir) / "figures"
-    paths = plot_study(table, m["keys"], m["summary"], figures)
-    if getattr(args, "normalized", False):
-        paths.append(plot_normalized(table, m["keys"], m["summary"], figures / "normalized.png"))
-    if str(m["name"]).startswith("seed004_steps"):  # seed 004's per-component figures
+    if str(m["name"]).startswith("seed004_steps"):
+        # seed 004's figures per component: its zip of steps and output rates (every step
+        # logged) leaves no curve to draw against the first key
         from studies.seed004_steps import plot_folder
 
-        paths += plot_folder(args.dir)
+        paths = plot_folder(args.dir)
+    else:
+        paths = plot_study(table, m["keys"], m["summary"], figures)
+    if getattr(args, "normalized", False):
+        paths.append(plot_normalized(table, m["keys"], m["summary"], figures / "normalized.png"))
     for path in paths:
         print(f"  wrote {path}")
     return 0

@@ -173,7 +173,9 @@ def fit_deviation(steps: Sequence[float], eta_percent: Sequence[float]) -> tuple
         basis = np.column_stack([np.exp(b0 * t), np.ones_like(t)])
         (a0, c0), *_ = np.linalg.lstsq(basis, y, rcond=None)
         try:
-            with warnings.catch_warnings():  # a covariance left unestimated is no failure
+            # a covariance left unestimated is no failure, nor a trial rate whose exponential
+            # overflows (its residual is infinite: the fit moves away from it)
+            with warnings.catch_warnings(), np.errstate(over="ignore"):
                 warnings.simplefilter("ignore", OptimizeWarning)
                 p, _ = curve_fit(deviation_curve, t, y, p0=(a0, b0, c0), maxfev=20000)
         except RuntimeError:  # no convergence from this start

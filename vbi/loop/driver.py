@@ -2,10 +2,11 @@
 
 :func:`run_loop` simulates every passage of a dataset with the declared model, measures the
 residual (:mod:`vbi.loop.residual`), reads its signatures (:mod:`vbi.loop.signatures`), ranks
-the catalogue's candidates (:mod:`vbi.loop.effects`) by the fraction of the residual one
-Gauss-Newton step of each explains (from the best of its starts: a parameter that sets a
-natural frequency, a bridge stiffness or mass factor or the contact's ``k2``, tries several,
-since one step from its null value cannot see a shifted resonance), fits the best few
+the catalogue's candidates (:mod:`vbi.loop.effects`) by the actual fraction of the residual
+one safe Gauss-Newton step of each explains (:func:`vbi.loop.fit.safe_step`; from the best of
+its starts: a parameter that sets a natural frequency, a bridge stiffness or mass factor or the
+contact's ``k2``, tries several, since one step from its null value cannot see a shifted
+resonance), in the signatures' order until :func:`screen_stop` ends the screening, fits the best few
 (:mod:`vbi.loop.fit`) and accepts one only when
 
 1. its fit lowers the error of passages it was not fitted on (leave one passage out: the shared
@@ -377,7 +378,6 @@ def run_loop(
     margin: float = 3.0,
     min_improvement: float = 0.02,
     seed: int = 0,
-    screen_enough: float = 0.9,
     clean_quantile: float = 0.95,
     form: str | None = None,
     log: Callable[[str], None] | None = None,
@@ -403,10 +403,6 @@ def run_loop(
         Floor of practical size on the fall of ``e_all`` (absolute).
     seed : int
         Seed of the synthetic noise draws.
-    screen_enough : float
-        Screening (in the order of the signatures' ranking) stops at a candidate whose
-        Gauss-Newton step explains this fraction of the residual: no other can explain more
-        than the rest.
     clean_quantile : float
         Quantile of the clean-data errors that sets the clean-data level of the verdict.
     form : {"time", "whittle", "spectral"}, optional
@@ -498,33 +494,50 @@ def run_loop(
             done = {a.candidate.label for a in accepted}
             cands = [c for c in cands if c.label not in done]
             r_null = current.vector
-            screened = []
-            for c in cands:
-                try:
-                    frac, x1, jac, _ = screen(obj, c, passages, r_null)
-                except Exception as exc:  # noqa: BLE001 - a candidate that cannot run is dropped
-                    rejected.append(Rejected(c.label, f"could not be simulated: {exc}", 0.0))
-                    continue
-                screened.append((frac * (1.0 + 0.05 * c.prior), frac, c, x1, jac))
-                note(f"  screen {c.label}: explains {frac:.3f} of the residual")
-                if frac >= screen_enough:
-                    note(f"  (no other candidate can explain more than {1 - frac:.3f})")
+            base = float(r_null @ r_null) - obj.noise_floor
+            pending, screened, fitted, found = list(cands), [], 0, None
+            chance = np.zeros(len(cal.vectors))
+            while found is None:
+                while pending:  # in the signatures' order, up to a clear winner
+                    c = pending.pop(0)
+                    try:
+                        frac, x1, jac, _ = screen(obj, c, passages, r_null)
+                    except Exception as exc:  # noqa: BLE001 - a candidate that cannot run is dropped
+                        rejected.append(Rejected(c.label, f"could not be simulated: {exc}", 0.0))
+                        continue
+                    screened.append((frac * (1.0 + 0.05 * c.prior), frac, c, x1, jac, False))
+                    note(
+                        f"  screen {c.label}: explains {frac:.3f} of the residual "
+                        f"({sim.simulations} simulations)"
+                    )
+                    chance = np.maximum(chance, cal.chance([jac]))  # over the screened so far
+                    why = screen_stop(
+                        frac, base, c.prior, margin * float(np.max(chance)) if chance.size else 0.0
+                    )
+                    if why:
+                        note(f"  stop screening: {why}")
+                        break
+                if not screened:
+                    break
+                threshold = margin * float(np.max(chance)) if chance.size else 0.0
+                screened.sort(key=lambda s: -s[0])
+                for k, (_score, _frac, c, x1, _, done_) in enumerate(screened):
+                    if done_ or fitted >= max_candidates:
+                        continue
+                    screened[k] = (*screened[k][:5], True)
+                    fitted += 1
+                    result = _try(
+                        obj, c, passages, x1, current, threshold, min_improvement, form, offsets
+                    )
+                    if isinstance(result, Rejected):
+                        rejected.append(result)
+                        note(f"  reject {c.label}: {result.reason}")
+                        continue
+                    found = result
+                    break
+                if found is None and (not pending or fitted >= max_candidates):
                     break
             if not screened:
-                break
-            chance = cal.chance([s[4] for s in screened])
-            threshold = margin * float(np.max(chance)) if chance.size else 0.0
-            screened.sort(key=lambda s: -s[0])
-            found = None
-            for _score, _frac, c, x1, _ in screened[:max_candidates]:
-                result = _try(
-                    obj, c, passages, x1, current, threshold, min_improvement, form, offsets
-                )
-                if isinstance(result, Rejected):
-                    rejected.append(result)
-                    note(f"  reject {c.label}: {result.reason}")
-                    continue
-                found = result
                 break
             # false additions: clean draws whose best chance improvement beats the threshold
             false_rate = float(np.mean(chance > threshold)) if chance.size else 0.0
@@ -591,6 +604,60 @@ def run_loop(
         )
     finally:
         sim.close()
+
+
+#: the share of the residual a signature-backed candidate must explain to end the screening
+SCREEN_MAJORITY = 0.5
+
+
+def screen_stop(fraction: float, base: float, prior: float, threshold: float) -> str:
+    """Why the screening can stop at a candidate (``""``: go on); the candidates come in the
+    order of the signatures' evidence (:func:`vbi.loop.effects.candidates`).
+
+    1. *No other candidate can be told apart from it*: what it leaves, ``(1 - f) base``, is
+       within the chance threshold. Any candidate's gain is at most ``base`` (the residual
+       above its noise floor) plus chance, so none can beat this one by more than the
+       threshold the acceptance itself uses: the data cannot prefer it.
+    2. *A clear winner of the signatures*: the signature stage saw this candidate's own
+       fingerprint (``prior > 0``: lines at its wheel orders, a flat ratio on its channel, a
+       ratio common to all channels), its actual gain ``f base`` beats the chance threshold
+       (it is no accident of the noise or the profile draw), and it explains the majority of
+       the residual (``f > 1/2``: more than all it leaves). Another candidate could still
+       explain more only by explaining part of what this one does: a confounded alternative,
+       which the acceptance's held-out test exposes if it is the better model (a confound
+       fitted in place of the true effect does not carry over to passages at other speeds),
+       and the next greedy round screens every remaining candidate on what is left.
+
+    Measured (issue 21, the independent half car, profile unknown): no candidate reached the
+    former fixed 0.9 (out-of-round wheel: 0.861 predicted by the plain step), so every
+    candidate was screened, 59 minutes; the wheel's lines give its candidates the first place
+    and rule 2 ends the screening there.
+
+    Parameters
+    ----------
+    fraction : float
+        The candidate's actual explained share ``f`` (:func:`vbi.loop.fit.screen`).
+    base : float
+        ``|r_null|^2`` less the noise floor.
+    prior : float
+        The candidate's signature evidence (:attr:`vbi.loop.effects.Candidate.prior`).
+    threshold : float
+        The chance threshold on ``|r|^2`` of the candidates screened so far (margin times
+        the largest chance gain of the clean draws).
+    """
+    if base <= 0.0:
+        return "nothing above the noise floor"
+    if (1.0 - fraction) * base <= threshold:
+        return (
+            f"what it leaves ({(1.0 - fraction) * base:.3g} of |r|^2) is within the chance "
+            f"threshold {threshold:.3g}: no other candidate can be told apart from it"
+        )
+    if prior > 0.0 and fraction > SCREEN_MAJORITY and fraction * base > threshold:
+        return (
+            f"signature-backed, explains {fraction:.3f} (> {SCREEN_MAJORITY:g}) and beats the "
+            f"chance threshold ({fraction * base:.3g} > {threshold:.3g} of |r|^2)"
+        )
+    return ""
 
 
 def structure_left(remaining: list[dict[str, Any]], errors: dict[str, float], level: float) -> bool:

@@ -42,7 +42,7 @@ J. R. Stat. Soc. Suppl. 8(2), 184-197.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -62,6 +62,10 @@ FORMS = ("time", "spectral", "whittle")
 WHITTLE_DRAWS = 3
 #: seed step between the ensemble's profile draws (a prime; the calibration uses another)
 ENSEMBLE_SEED_STEP = 104729
+#: evaluations of the screening's safe step at most (:func:`safe_step`)
+SAFE_STEP_EVALUATIONS = 3
+#: least share of the linearly predicted decrease a screening step must reach
+SAFE_STEP_RATIO = 0.25
 
 
 @dataclass
@@ -410,20 +414,99 @@ def best_start(
     return best
 
 
+def safe_step(
+    residual: Callable[[np.ndarray], np.ndarray],
+    x0: np.ndarray,
+    r0: np.ndarray,
+    jac: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    *,
+    max_evaluations: int = SAFE_STEP_EVALUATIONS,
+    ratio: float = SAFE_STEP_RATIO,
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """A Gauss-Newton step inside the bounds that never raises the actual ``|r|^2``.
+
+    The step ``d = clip(x0 + dx, lower, upper) - x0`` of the linearized problem
+    (``dx = argmin |r0 + J dx|``) is tried at ``t = 1``; it is taken at the first ``t`` whose
+    actual decrease ``|r0|^2 - |r(x0 + t d)|^2`` is at least ``ratio`` of the decrease
+    ``|r0|^2 - |r0 + t J d|^2`` the linear model predicts (the trust-region ratio test,
+    Nocedal and Wright 2006, sec. 4.1); otherwise ``t`` shrinks to the minimum of the
+    quadratic through ``f(0)``, its slope ``2 r0^T J d`` and ``f(t)`` (kept within
+    ``[0.1 t, 0.5 t]``; sec. 3.5). A residual far from linear in ``x`` (the Whittle deviance
+    of a level or a resonance far from its optimum, issue 21) makes the plain step overshoot;
+    this one stays on the actual descent. The box is convex, so every trial is inside it.
+
+    Parameters
+    ----------
+    residual : callable
+        ``residual(x) -> r`` (one model evaluation).
+    x0, r0, jac : numpy.ndarray
+        The start, its residual and ``dr/dx`` there.
+    lower, upper : numpy.ndarray
+        Bounds of ``x``.
+    max_evaluations : int
+        Evaluations of ``residual`` at most.
+    ratio : float
+        Least share of the predicted decrease the actual one must reach.
+
+    Returns
+    -------
+    x, r : numpy.ndarray
+        The evaluated point of least ``|r|^2`` below ``|r0|^2`` (``x0, r0`` if none).
+    evaluations : int
+        Calls of ``residual``.
+    """
+    x0 = np.asarray(x0, float)
+    dx, *_ = np.linalg.lstsq(jac, -r0, rcond=None)
+    d = np.clip(x0 + dx, lower, upper) - x0
+    f0 = float(r0 @ r0)
+    jd = jac @ d
+    slope = 2.0 * float(r0 @ jd)
+    best_x, best_r, best_f = x0, r0, f0
+    if not np.any(d) or slope >= 0.0:
+        return best_x, best_r, 0
+    t, used = 1.0, 0
+    while used < max_evaluations:
+        x = x0 + t * d
+        r = residual(x)
+        used += 1
+        f = float(r @ r)
+        if f < best_f:
+            best_x, best_r, best_f = x, r, f
+        lin = r0 + t * jd
+        predicted = f0 - float(lin @ lin)
+        if f0 - f >= ratio * predicted:
+            break
+        curvature = (f - f0 - slope * t) / (t * t)
+        t_min = -slope / (2.0 * curvature) if curvature > 0.0 else 0.1 * t
+        t = float(np.clip(t_min, 0.1 * t, 0.5 * t))
+    return best_x, best_r, used
+
+
+def explained_fraction(r_null: np.ndarray, r: np.ndarray, floor: float) -> float:
+    """The actual share ``(|r_null|^2 - |r|^2) / (|r_null|^2 - floor)`` of the residual (above
+    the noise floor) that ``r`` removes, within ``[0, 1]`` (0 when nothing is above the floor)."""
+    base = float(r_null @ r_null) - floor
+    if base <= 0.0:
+        return 0.0
+    return float(np.clip((float(r_null @ r_null) - float(r @ r)) / base, 0.0, 1.0))
+
+
 def screen(obj: Objective, candidate: Candidate, passages: Sequence[int], r_null: np.ndarray):
-    """One Gauss-Newton step from the candidate's best start (:func:`best_start`):
-    ``(fraction of the residual explained (of |r_null|^2 less the noise floor), the step's
-    vector, J at the start, r at the start)``."""
+    """One safe Gauss-Newton step (:func:`safe_step`) from the candidate's best start
+    (:func:`best_start`): ``(the actual fraction of the residual explained
+    (:func:`explained_fraction`, of ``|r_null|^2`` less the noise floor, in [0, 1]), the
+    step's vector, J at the start, r at the start)``."""
     n = len(obj.dataset.passages)
+    passages = list(passages)
     x0, ev = best_start(obj, candidate, passages)
     jac = obj.jacobian(candidate, x0, passages, ev.vector)
     lo, hi = bounds(candidate, n)
-    dx, *_ = np.linalg.lstsq(jac, -ev.vector, rcond=None)
-    x1 = np.clip(x0 + dx, lo, hi)
-    pred = ev.vector + jac @ (x1 - x0)
-    base = float(r_null @ r_null) - obj.noise_floor
-    frac = (float(r_null @ r_null) - float(pred @ pred)) / base if base > 0 else 0.0
-    return frac, x1, jac, ev
+    x1, r1, _ = safe_step(
+        lambda x: obj.evaluate(candidate, x, passages).vector, x0, ev.vector, jac, lo, hi
+    )
+    return explained_fraction(r_null, r1, obj.noise_floor), x1, jac, ev
 
 
 def _effective_samples(vector: np.ndarray, n_series: int) -> float:

@@ -30,9 +30,11 @@ from vbi.loop.driver import run_loop
 
 
 def _loop(root, **kw):
-    t0 = time.perf_counter()  # the steps with their times (pytest -s shows them)
+    # the steps with their times (pytest -s shows them); one worker: the machine's cores are
+    # shared (the simulation counts do not depend on it)
+    t0 = time.perf_counter()
     return run_loop(
-        root, workers=2, log=lambda m: print(f"{time.perf_counter() - t0:7.1f} s {m}"), **kw
+        root, workers=1, log=lambda m: print(f"{time.perf_counter() - t0:7.1f} s {m}"), **kw
     )
 
 

@@ -287,6 +287,10 @@ class _Calibration:
         sim = obj.sim
         k = max(2, min(self.draws, CLEAN_PROFILE_DRAWS))
         passages = list(range(len(ds.passages)))
+        bands = [
+            {c: cr.whittle.frequency_hz for c, cr in r.channels.items() if cr.whittle is not None}
+            for r in self.base.residuals
+        ]
         for d in range(k):
             seed = int(sim.scenario.irregularity.seed) + 7919 * (d + 1)
             jobs = [Job(i, (("irregularity.seed", seed),)) for i in passages]
@@ -300,7 +304,8 @@ class _Calibration:
                     y = np.interp(t, dd.index.to_numpy(float), dd[col].to_numpy(float))
                     fake[c] = y + obj.noise[c] * self.rng.standard_normal(t.size)
                 frames.append(band_limit(pd.DataFrame(fake, index=p.data.index), obj.cutoffs))
-            res = obj.residuals(self.base.data, passages, measured=frames)
+            # on the record's ordinates: the same measure, and its rows match the Jacobians'
+            res = obj.residuals(self.base.data, passages, measured=frames, bands=bands)
             out.append(obj.vector(res))
             self.residual_sets.append(res)
         return out

@@ -251,10 +251,12 @@ class Objective:
         data: Sequence[pd.DataFrame],
         passages,
         measured: Sequence[pd.DataFrame] | None = None,
+        bands: Sequence[dict] | None = None,
     ) -> list[PassageResidual]:
         """Residuals of the simulated ``data`` (:attr:`jobs_per_passage` frames per passage,
         in the order of :meth:`jobs`) against the records (in the compared band) or the
-        ``measured`` ones."""
+        ``measured`` ones; whittle form: ``bands`` (per passage, the used frequencies per
+        channel) fixes the ordinates (:func:`vbi.loop.whittle.whittle_terms`)."""
         passages = list(passages)
         records = measured or [self.measured[p] for p in passages]
         if self.form == "whittle":
@@ -266,6 +268,7 @@ class Objective:
                     self.columns,
                     self.noise,
                     passage=self.dataset.passages[p].name,
+                    frequencies_hz=None if bands is None else bands[i],
                 )
                 for i, (p, rec) in enumerate(zip(passages, records, strict=True))
             ]

@@ -264,6 +264,7 @@ def whittle_terms(
     *,
     smooth_bins: int = SMOOTH_BINS,
     min_snr: float = MIN_SIGNAL_TO_NOISE,
+    frequencies_hz: ArrayLike | None = None,
 ) -> WhittleTerms:
     """Whittle terms of a record against ``K`` model draws on the same time base.
 
@@ -279,6 +280,10 @@ def whittle_terms(
         The record's sensor-noise standard deviation.
     smooth_bins, min_snr
         :data:`SMOOTH_BINS`, :data:`MIN_SIGNAL_TO_NOISE`.
+    frequencies_hz : array_like, optional
+        Use these Fourier frequencies [Hz] instead of the band the record decides: the
+        ordinates of the measured record, for a clean synthetic record of the calibration,
+        so that its error and its chance gains are the same measure on the same ordinates.
     """
     f, i_rec = tapered_periodogram(record, fs)
     i_mod = np.array([tapered_periodogram(d, fs)[1] for d in draws])
@@ -289,6 +294,10 @@ def whittle_terms(
     # the Nyquist frequency, where the record's smoothed periodogram stands above the noise
     level = _smooth(i_rec, 2 * smooth_bins + 2)
     use = (j >= 2) & (j % 2 == 0) & (j < f.size - 1) & (level >= min_snr * pn)
+    if frequencies_hz is not None:
+        idx = np.rint(np.asarray(frequencies_hz, float) / (f[1] - f[0])).astype(int)
+        use = np.zeros(f.size, bool)
+        use[idx[(idx >= 0) & (idx < f.size)]] = True
     s_use = np.maximum(s[use], 1e-300)
     nu = ensemble_dof(np.shape(record)[0], len(draws), smooth_bins)
     return WhittleTerms(f[use], i_rec[use], s_use, np.minimum(pn[use], s_use), len(draws), nu)
@@ -301,6 +310,7 @@ def whittle_residual(
     noise_rms: Mapping[str, float | None] | None = None,
     *,
     passage: str = "",
+    frequencies_hz: Mapping[str, ArrayLike] | None = None,
 ) -> PassageResidual:
     """:func:`vbi.loop.residual.passage_residual` of a record against an ensemble of model
     draws: the model's Welch spectrum and band table are the draws' mean, and each channel
@@ -314,6 +324,8 @@ def whittle_residual(
         The model's ``Result.data`` of each profile draw (``K >= 1``).
     columns, noise_rms, passage
         As :func:`vbi.loop.residual.passage_residual`.
+    frequencies_hz : mapping, optional
+        Per channel, the ordinates to use (:func:`whittle_terms`).
     """
     if not simulated:
         raise ValueError("whittle_residual needs at least one model draw")
@@ -331,7 +343,10 @@ def whittle_residual(
         bands = band_table(cr.frequency_hz, cr.psd_measured, ps, cr.psd_noise)
         clean = np.maximum(bands["signal_power"].to_numpy(), 0.0)
         model = bands["model_power"].to_numpy()
-        terms = whittle_terms(m[:, j], [s[:, j] for s in sims], fs, cr.noise_rms)
+        use = None if frequencies_hz is None else frequencies_hz.get(name)
+        terms = whittle_terms(
+            m[:, j], [s[:, j] for s in sims], fs, cr.noise_rms, frequencies_hz=use
+        )
         channels[name] = replace(
             cr,
             psd_model=ps,

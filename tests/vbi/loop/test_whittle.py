@@ -122,3 +122,25 @@ def test_white_noise_record_uses_the_band_above_its_noise_only():
     assert t.n_ordinates > 10 and np.all(t.frequency_hz < 20.0)
     assert np.all(np.round(np.diff(t.frequency_hz) / (f[1] - f[0])) % 2 == 0)  # every other
     assert np.all(t.noise == pytest.approx(noise_psd(sigma, fs, t.frequency_hz)))
+
+
+def test_a_calibration_record_is_judged_on_the_measured_records_ordinates():
+    # the calibration's clean records must give the same measure on the same ordinates as the
+    # record (their chance gains project onto the candidates' Jacobian rows): a clean record
+    # of another level decides another band by itself (measured 66 against 77 ordinates) but
+    # uses exactly the record's when they are given
+    rng = np.random.default_rng(2)
+    fs, n, sigma = 200.0, 2000, 0.01
+    b, a = butter(4, 5.0, fs=fs)
+
+    def record(level):
+        return level * lfilter(b, a, rng.standard_normal(n)) + sigma * rng.standard_normal(n)
+
+    draws = [record(1.0) for _ in range(3)]
+    measured = whittle_terms(record(1.6), draws, fs, sigma)
+    clean = record(1.0)
+    own = whittle_terms(clean, draws, fs, sigma)
+    assert own.n_ordinates != measured.n_ordinates
+    fixed = whittle_terms(clean, draws, fs, sigma, frequencies_hz=measured.frequency_hz)
+    assert np.array_equal(fixed.frequency_hz, measured.frequency_hz)
+    assert np.array_equal(fixed.expected, measured.expected)

@@ -569,7 +569,8 @@ def run_loop(
         unexplained = [] if verdict != "unexplained" else remaining
         note(
             f"verdict: {verdict} (e_all {error_before['all']:.4g} -> {error_after['all']:.4g}; "
-            f"clean-data level {clean_before:.4g} -> {clean_err:.4g})"
+            f"clean-data level {clean_before:.4g} -> {clean_err:.4g}; {sim.simulations} "
+            "simulations)"
         )
         character = {}
         if verdict == "unexplained" and form == "time":

@@ -86,9 +86,12 @@ def test_an_impulse_train_is_unexplained_and_named(tmp_path):
 
 @pytest.mark.slow
 def test_profile_unknown_irregularity_level_1_6_is_found_within_10_percent(tmp_path):
-    # measured (2026-12-23, seed 5): e_all 0.874 against the 95 % clean level 0.353 (the
-    # band-power form: 0.312 against 0.289); the level candidate's screening step explains 0.763
-    # of the residual, the most of any; the fit was not run to its end here
+    # measured (2026-12-23, seed 5, 1 worker, load 4-8 on 2 cores: passed in 1215 s): e_all
+    # 0.868 against the 95 % clean level 0.371 (the band-power form: 0.312 against 0.289); the
+    # level's safe screening step explains 0.772, what it leaves (0.172 of |r|^2) is within the
+    # chance threshold 0.274, so screening stops there (51 simulations; every candidate, as
+    # before, about 333); accepted factor 1.676 (+4.8 %), e_all 0.868 -> 0.320 against the new
+    # clean level 0.405: explained
     report = _loop(_dataset(tmp_path, "level", "irregularity_level", known=False))
     assert report.form == "whittle"
     first = _first(report, "irregularity_level")

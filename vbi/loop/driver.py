@@ -50,7 +50,7 @@ from vbi.loop.band import band_limit, lowpass
 from vbi.loop.character import describe
 from vbi.loop.dataset import Dataset, load_dataset
 from vbi.loop.effects import Candidate, candidates, expand, layout, vehicle_model
-from vbi.loop.fit import Evaluation, FitResult, Objective, fit, screen
+from vbi.loop.fit import Evaluation, FitResult, Objective, fit, safe_step, screen
 from vbi.loop.holdout import effect_holdout, shift_holdout
 from vbi.loop.passages import Job, PassageSimulator
 from vbi.loop.residual import PassageResidual, combined_error
@@ -817,9 +817,13 @@ def _held_out(
     it and its error per channel (``e_c``) without and with the effect: the error on a passage
     the fit did not see, and whether the fitted values are stable across passage subsets.
 
-    The shared parameters without passage ``h`` are one Gauss-Newton step from the fit on all
-    passages using only the other passages' rows of its Jacobian (the one-step approximation
-    of the leave-one-out fit, exact for parameters that enter linearly); ``h``'s own parameters
+    The shared parameters without passage ``h`` are one safe Gauss-Newton step
+    (:func:`vbi.loop.fit.safe_step`: it never raises the other passages' actual ``|r|^2``) from
+    the fit on all passages using only the other passages' rows of its Jacobian (the one-step
+    approximation of the leave-one-out fit, exact for parameters that enter linearly; the plain
+    step of a resonance's four parameters, nearly confounded on two passages, overshot: the
+    independent half car's body bending, held-out gains -0.121 and -0.374 of |r|^2 against a
+    residual of 6e-4); ``h``'s own parameters
     (a phase) then take one step on ``h``'s rows with the shared ones held. The gain is
     simulated: ``|r_h|^2`` of the model without the effect less that with it.
     """
@@ -839,8 +843,15 @@ def _held_out(
         x = full.x.copy()
         cols = shared & np.any(jac[train] != 0.0, axis=0)
         if cols.any():
-            step, *_ = np.linalg.lstsq(jac[np.ix_(train, cols)], -r[train], rcond=None)
-            x[cols] = np.clip(x[cols] + step, lo[cols], hi[cols])
+
+            def on_train(z: np.ndarray, cols=cols, train=train) -> np.ndarray:
+                xx = full.x.copy()
+                xx[cols] = z
+                return obj.evaluate(c, xx, passages).vector[train]
+
+            x[cols], _, _ = safe_step(
+                on_train, full.x[cols], r[train], jac[np.ix_(train, cols)], lo[cols], hi[cols]
+            )
         own = np.array([o == h for _, o in ent])
         if own.any():
             hr = rows[h]

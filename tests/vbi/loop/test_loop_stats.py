@@ -124,7 +124,13 @@ def test_profile_unknown_stated_resolution_twice_found_a_quarter_not_claimed(tmp
 @pytest.mark.slow
 def test_profile_known_car_body_bending_of_the_independent_model_is_found(tmp_path):
     # 9.5 Hz, 2 %, a uniform 15.5 m body seen by the accelerometer above the front suspension
-    # (the issue's case: the fit stopped at 9.19 Hz on the modal mass's lower bound)
+    # (the issue's case: the fit stopped at 9.19 Hz on the modal mass's lower bound). Measured
+    # (2026-12-24, seed 5, 1 worker, load 4-6: passed in 908 s, 309 simulations): e_all 0.0240
+    # against the clean level 0.0171; the bending candidate's safe step explains 0.496 (the
+    # rest 0.025 or less: every candidate screened, 150 simulations); fitted 9.503 Hz (+0.04 %),
+    # damping 0.0197 (-1.5 %), modal mass 7883 kg, length 14.99 m (the model's 15.5); e_all
+    # -> 0 (below the noise: clipped). Before the held-out test's safe step it was rejected
+    # (leave-one-out gains -0.121, -0.374, 0.0014 of |r|^2: the plain step overshot)
     report = _loop(_dataset(tmp_path, "bend", "car_body_bending"))
     first = _first(report, "car_body_flexibility")
     assert first.parameters["frequency_hz"] == pytest.approx(9.5, rel=0.05)
@@ -144,7 +150,11 @@ def test_profile_unknown_out_of_round_wheel_is_found_with_its_order(tmp_path):
     # the level 0.077, contact k2 0.089, suspension 0.003 or less (every candidate screened:
     # none reaches screen_enough 0.9; 59 minutes); accepted front, order 3, amplitude 1.63e-4
     # m (-18 %: one profile draw against another; the issue asks the order only), e_all 0.701
-    # -> 0.265 at 4058 s; the verdict after the second calibration not seen by 22:00
+    # -> 0.265 at 4058 s; the verdict after the second calibration not seen by 22:00. Since
+    # (not re-run): the safe screening step and driver.screen_stop end the screening at the
+    # wheel's own candidates (about 18 of the 360 simulations every candidate takes), and the
+    # chance threshold is no longer 0 in this form (0.274 of |r|^2 on the level case); the gain
+    # here, about 0.42, must beat it
     report = _loop(_dataset(tmp_path, "oor", "out_of_round_wheel", known=False))
     assert report.form == "whittle"
     first = _first(report, "wheel_out_of_roundness", "front")

@@ -30,9 +30,11 @@ from vbi.loop.driver import run_loop
 
 
 def _loop(root, **kw):
-    t0 = time.perf_counter()  # the steps with their times (pytest -s shows them)
+    # the steps with their times (pytest -s shows them); one worker: the machine's cores are
+    # shared (the simulation counts do not depend on it)
+    t0 = time.perf_counter()
     return run_loop(
-        root, workers=2, log=lambda m: print(f"{time.perf_counter() - t0:7.1f} s {m}"), **kw
+        root, workers=1, log=lambda m: print(f"{time.perf_counter() - t0:7.1f} s {m}"), **kw
     )
 
 
@@ -84,9 +86,12 @@ def test_an_impulse_train_is_unexplained_and_named(tmp_path):
 
 @pytest.mark.slow
 def test_profile_unknown_irregularity_level_1_6_is_found_within_10_percent(tmp_path):
-    # measured (2026-12-23, seed 5): e_all 0.874 against the 95 % clean level 0.353 (the
-    # band-power form: 0.312 against 0.289); the level candidate's screening step explains 0.763
-    # of the residual, the most of any; the fit was not run to its end here
+    # measured (2026-12-23, seed 5, 1 worker, load 4-8 on 2 cores: passed in 1215 s): e_all
+    # 0.868 against the 95 % clean level 0.371 (the band-power form: 0.312 against 0.289); the
+    # level's safe screening step explains 0.772, what it leaves (0.172 of |r|^2) is within the
+    # chance threshold 0.274, so screening stops there (51 simulations; every candidate, as
+    # before, about 333); accepted factor 1.676 (+4.8 %), e_all 0.868 -> 0.320 against the new
+    # clean level 0.405: explained
     report = _loop(_dataset(tmp_path, "level", "irregularity_level", known=False))
     assert report.form == "whittle"
     first = _first(report, "irregularity_level")
@@ -119,7 +124,13 @@ def test_profile_unknown_stated_resolution_twice_found_a_quarter_not_claimed(tmp
 @pytest.mark.slow
 def test_profile_known_car_body_bending_of_the_independent_model_is_found(tmp_path):
     # 9.5 Hz, 2 %, a uniform 15.5 m body seen by the accelerometer above the front suspension
-    # (the issue's case: the fit stopped at 9.19 Hz on the modal mass's lower bound)
+    # (the issue's case: the fit stopped at 9.19 Hz on the modal mass's lower bound). Measured
+    # (2026-12-24, seed 5, 1 worker, load 4-6: passed in 908 s, 309 simulations): e_all 0.0240
+    # against the clean level 0.0171; the bending candidate's safe step explains 0.496 (the
+    # rest 0.025 or less: every candidate screened, 150 simulations); fitted 9.503 Hz (+0.04 %),
+    # damping 0.0197 (-1.5 %), modal mass 7883 kg, length 14.99 m (the model's 15.5); e_all
+    # -> 0 (below the noise: clipped). Before the held-out test's safe step it was rejected
+    # (leave-one-out gains -0.121, -0.374, 0.0014 of |r|^2: the plain step overshot)
     report = _loop(_dataset(tmp_path, "bend", "car_body_bending"))
     first = _first(report, "car_body_flexibility")
     assert first.parameters["frequency_hz"] == pytest.approx(9.5, rel=0.05)
@@ -139,7 +150,11 @@ def test_profile_unknown_out_of_round_wheel_is_found_with_its_order(tmp_path):
     # the level 0.077, contact k2 0.089, suspension 0.003 or less (every candidate screened:
     # none reaches screen_enough 0.9; 59 minutes); accepted front, order 3, amplitude 1.63e-4
     # m (-18 %: one profile draw against another; the issue asks the order only), e_all 0.701
-    # -> 0.265 at 4058 s; the verdict after the second calibration not seen by 22:00
+    # -> 0.265 at 4058 s; the verdict after the second calibration not seen by 22:00. Since
+    # (not re-run): the safe screening step and driver.screen_stop end the screening at the
+    # wheel's own candidates (about 18 of the 360 simulations every candidate takes), and the
+    # chance threshold is no longer 0 in this form (0.274 of |r|^2 on the level case); the gain
+    # here, about 0.42, must beat it
     report = _loop(_dataset(tmp_path, "oor", "out_of_round_wheel", known=False))
     assert report.form == "whittle"
     first = _first(report, "wheel_out_of_roundness", "front")

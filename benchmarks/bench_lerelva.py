@@ -93,7 +93,8 @@ def routes(root: Path) -> None:
         print(f"[routes] modes alone do not reach the corrected peak error ({target:.2%})")
 
 
-def loop(root: Path, workers: int) -> None:
+def loop(root: Path, workers: int):
+    """The loop on the dataset (module docstring, part 2); returns its report."""
     ds = load_dataset(
         root,
         settings={
@@ -109,8 +110,11 @@ def loop(root: Path, workers: int) -> None:
         f"[loop] error: {report.error_before['all']:.4g} -> {report.error_after['all']:.4g}; "
         f"clean-data level {report.clean_error:.3g}"
     )
+    for e in report.effects:
+        if e.refit:
+            print(f"[loop] joint refit at {e.candidate.label}: {e.refit}")
     for name, held in (
-        report.held_out().get("effects", [{}])[0].get("without_each_passage", {}).items()
+        report.held_out().get("effects", [{}])[-1].get("without_each_passage", {}).items()
     ):
         print(f"[loop] left out {name}: {held}")
     print(
@@ -118,6 +122,7 @@ def loop(root: Path, workers: int) -> None:
         f"({wall / max(report.simulations, 1):.2f} s per simulation); target 600 s: "
         f"{'met' if wall < 600 else 'not met'}"
     )
+    return report
 
 
 def main() -> None:

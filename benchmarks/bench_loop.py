@@ -13,12 +13,19 @@ of simulations it needed, on
   known and a 9.5 Hz car-body bending mode (part ``ihc_known``; target 3 minutes);
 - a two-passage suspended monorail dataset (vbi.loop.synthetic.sms_dataset: the two-car train
   of seed 003 at 36 and 50 km/h over a 30 m girder, seven channels, with an out-of-round
-  driving tyre of the lead bogie, order 3, 0.5 mm; target: under 30 minutes on 2 cores).
+  driving tyre of the lead bogie, order 3, 0.5 mm; target: under 30 minutes on 2 cores);
+- the real records of ``../shared/datasets/lerelva_stringer`` (issue 20, part ``lerelva``: three
+  passages of a two-car diesel unit, three strain gauges on a floor stringer, 1024 Hz) with the
+  settings of its README and the fast model of benchmarks/bench_lerelva.py (18 modes, static
+  correction, the exact moving-force route): the loop's wall time (target: under 10 minutes on
+  2 cores) and simulations, as a ratio to a baseline measured in the same session (the
+  declared model's three passages simulated one after the other in this process), and the
+  static correction's cost against modes alone at equal accuracy (bench_lerelva's routes).
 
 Prints the machine's cores, each dataset, the loop's verdict, the fitted amplitude against the
 truth, the simulations, the wall time and the time per simulation.
 
-    python benchmarks/bench_loop.py [--workers 2] [--parts linear,unknown,ihc_unknown,ihc_known,sms]
+    python benchmarks/bench_loop.py [--workers 2] [--parts linear,...,sms,lerelva]
 """
 
 from __future__ import annotations
@@ -122,22 +129,52 @@ def bench(part: str, workers: int, tmp: Path) -> None:
     )
 
 
+def lerelva(workers: int) -> None:
+    """The loop on the real Lerelva records (module docstring), with bench_lerelva's routes."""
+    import bench_lerelva as bl
+
+    if not bl.DATASET.is_dir():
+        print(f"[lerelva] dataset not found at {bl.DATASET}: skipped")
+        return
+    bl.routes(bl.DATASET)
+    ds = bl.load_dataset(bl.DATASET)
+    scenario = bl.apply_overrides(bl.load_scenario(ds.scenario), bl.FAST)
+    t0 = time.perf_counter()
+    for p in ds.passages:
+        bl.simulate(scenario=bl.apply_overrides(scenario, p.overrides))
+    base = time.perf_counter() - t0
+    print(f"[lerelva] baseline: the declared model's {len(ds.passages)} passages in {base:.2f} s")
+    t1 = time.perf_counter()
+    report = bl.loop(bl.DATASET, workers)
+    wall = time.perf_counter() - t1
+    print(
+        f"[lerelva] loop: {wall:.0f} s wall = {wall / base:.0f} baselines; simulations "
+        f"{report.simulations} = {report.simulations / len(ds.passages):.0f} passage sets "
+        f"({wall / max(report.simulations, 1) * workers / (base / len(ds.passages)):.2f} "
+        "baseline simulations of worker time each); target 600 s: "
+        f"{'met' if wall < 600 else 'not met'}"
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     parser.add_argument(
         "--parts",
         default="linear,unknown,ihc_unknown,ihc_known,sms",
-        help="comma-separated: " + ", ".join(PARTS),
+        help="comma-separated: " + ", ".join([*PARTS, "lerelva"]),
     )
     args = parser.parse_args()
     parts = [p.strip() for p in args.parts.split(",") if p.strip()]
-    unknown = [p for p in parts if p not in PARTS]
+    unknown = [p for p in parts if p not in PARTS and p != "lerelva"]
     if unknown:
-        raise SystemExit(f"--parts: unknown {unknown}; allowed {sorted(PARTS)}")
+        raise SystemExit(f"--parts: unknown {unknown}; allowed {sorted([*PARTS, 'lerelva'])}")
     print(f"cores: {os.cpu_count()}, workers: {args.workers}")
     with tempfile.TemporaryDirectory() as tmp:
         for part in parts:
+            if part == "lerelva":
+                lerelva(args.workers)
+                continue
             bench(part, args.workers, Path(tmp))
 
 

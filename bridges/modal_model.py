@@ -545,6 +545,12 @@ SPREAD_TABLE_REACH = 21.0
 #: grid points of the spread table per kernel length
 SPREAD_TABLE_DENSITY = 8
 
+#: the spread table's finest spacing [m]: a kernel far shorter than a millimetre (a fit's
+#: finite-difference step from a point load, 1e-4 m) would otherwise ask for millions of grid
+#: points and gigabytes per worker (the Lerelva loop: 2.9 GB per worker and 30 s per run at
+#: 1e-4 m); a millimetre smooths the point load's kinks only within a millimetre of them
+SPREAD_TABLE_MIN_SPACING_M = 1e-3
+
 
 def spread_shapes(shapes: ModeShapes, spread: LoadSpread, length_m: float = 0.0) -> ModeShapes:
     """Any point-load shapes ``f(s)`` (mode shapes, or influence lines tabulated as
@@ -556,8 +562,8 @@ def spread_shapes(shapes: ModeShapes, spread: LoadSpread, length_m: float = 0.0)
     A kernel of a few points (EN 1991-2's sleepers) is evaluated directly
     (:class:`vbi.track.load_spread.DiscreteSpreadShapes`). A continuous kernel (Winkler) is
     tabulated as cubic Hermite values and slopes on a grid of :data:`SPREAD_TABLE_DENSITY`
-    points per kernel length over the deck and :data:`SPREAD_TABLE_REACH` kernel lengths
-    beyond it; in closed form for sine modes
+    points per kernel length (at most one per :data:`SPREAD_TABLE_MIN_SPACING_M`) over the
+    deck and :data:`SPREAD_TABLE_REACH` kernel lengths beyond it; in closed form for sine modes
     (:func:`vbi.track.load_spread.winkler_sine_shapes`), piece by piece for a table
     (:func:`vbi.track.load_spread.winkler_hermite_values`) and for shapes that are cubics
     between their ``breakpoints_m`` (the closed-form influence lines of
@@ -578,7 +584,8 @@ def spread_shapes(shapes: ModeShapes, spread: LoadSpread, length_m: float = 0.0)
         return DiscreteSpreadShapes(shapes, spread)
     lo, hi = _support(shapes, length_m)
     reach = max(SPREAD_TABLE_REACH * spread.length_m, spread.reach_m)
-    n = int(np.ceil((hi - lo + 2.0 * reach) * SPREAD_TABLE_DENSITY / spread.length_m)) + 1
+    spacing = max(spread.length_m / SPREAD_TABLE_DENSITY, SPREAD_TABLE_MIN_SPACING_M)
+    n = int(np.ceil((hi - lo + 2.0 * reach) / spacing)) + 1
     grid = np.linspace(lo - reach, hi + reach, n)
     if isinstance(shapes, SineModeShapes) and spread.kernel == "winkler":
         values, slopes = WinklerSineShapes(shapes, spread.length_m).evaluate(grid)

@@ -37,7 +37,8 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -49,7 +50,15 @@ from vbi.loop.band import band_limit, lowpass
 from vbi.loop.character import describe
 from vbi.loop.dataset import Dataset, load_dataset
 from vbi.loop.effects import Candidate, candidates, expand, layout, vehicle_model
-from vbi.loop.fit import Evaluation, FitResult, Objective, fit, screen
+from vbi.loop.fit import (
+    Evaluation,
+    FitResult,
+    Objective,
+    effect_vector,
+    fit,
+    joint_candidate,
+    screen,
+)
 from vbi.loop.holdout import effect_holdout, shift_holdout
 from vbi.loop.passages import Job, PassageSimulator
 from vbi.loop.residual import PassageResidual, combined_error
@@ -73,8 +82,13 @@ class AcceptedEffect:
     #: leave-one-channel-out of its per-passage parameters (:func:`vbi.loop.holdout.effect_holdout`)
     held_out_channels: dict[str, Any] = field(default_factory=dict)
     #: leave-one-passage-out per held-out passage: the shared parameters fitted without it
-    #: (``parameters``) and its error per channel without and with the effect (``error``)
+    #: (``parameters``) and its error per channel without and with the effect (``error``;
+    #: after a joint refit also ``declared``, the declared model's)
     held_out_passages: dict[str, Any] = field(default_factory=dict)
+    #: the joint refit of the effects accepted before it together with it (empty for the
+    #: first): ``effects`` (each one's ``before``, its value in the greedy sequence, and
+    #: ``after``), ``e_all`` before and after
+    refit: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass
@@ -153,6 +167,7 @@ class LoopReport:
                     "target": e.candidate.target,
                     "parameters": e.parameters,
                     "uncertainty": e.uncertainty,
+                    "refit": e.refit,
                 }
                 for e in self.effects
             ],
@@ -382,6 +397,7 @@ def run_loop(
     form: str | None = None,
     log: Callable[[str], None] | None = None,
     scenario_overrides: dict[str, Any] | None = None,
+    joint_refit: bool = True,
 ) -> LoopReport:
     """Run the measured-data loop on ``dataset`` (a folder or a loaded :class:`Dataset`).
 
@@ -418,6 +434,12 @@ def run_loop(
         Dotted keys set on the declared scenario before anything runs (``vbi loop --set``:
         e.g. the integrator or the number of modes of a read-only dataset's scenario); they
         are part of the declared model and of ``scenario_updated.toml``.
+    joint_refit : bool
+        From the second effect on, fit each candidate together with the effects accepted
+        before it (all their parameters from their current values, within their bounds;
+        :func:`vbi.loop.fit.joint_candidate`) and judge it by that joint fit: effects that
+        interact (a continuity and a load spread both lower the peak moment) bias each other
+        when each is fitted with the earlier ones held. ``False``: the greedy sequence alone.
     """
     say = log or (lambda _msg: None)
     ds = dataset if isinstance(dataset, Dataset) else load_dataset(dataset)
@@ -440,6 +462,7 @@ def run_loop(
     rng = np.random.default_rng(seed)
     passages = list(range(len(ds.passages)))
     lines: list[str] = []
+    declared = [dict(a) for a in sim.accepted]  # the declared model's (no effect)
 
     def note(msg: str) -> None:
         lines.append(msg)
@@ -518,8 +541,9 @@ def run_loop(
             found = None
             for _score, _frac, c, x1, _ in screened[:max_candidates]:
                 result = _try(
-                    obj, c, passages, x1, current, threshold, min_improvement, form, offsets
-                )
+                    obj, c, passages, x1, current, threshold, min_improvement, form, offsets,
+                    accepted=accepted if joint_refit else (), declared=declared,
+                )  # fmt: skip
                 if isinstance(result, Rejected):
                     rejected.append(result)
                     note(f"  reject {c.label}: {result.reason}")
@@ -531,6 +555,18 @@ def run_loop(
             if found is None:
                 note("no candidate passes: stop")
                 break
+            if found.refit:  # its overrides hold every effect's, on the declared model
+                sim.accepted = [dict(a) for a in declared]
+                for eff, entry in zip(accepted, found.refit["effects"], strict=False):
+                    eff.parameters, eff.uncertainty = entry["after"], entry["uncertainty"]
+                note(
+                    f"  joint refit: e_all {found.refit['e_all']['before']:.4g} (greedy) -> "
+                    f"{found.refit['e_all']['after']:.4g}; "
+                    + "; ".join(
+                        f"{e['effect']} {e['before']} -> {e['after']}"
+                        for e in found.refit["effects"]
+                    )
+                )
             accepted.append(found)
             sim.accept(found.overrides)
             current = _register(obj, obj.evaluate(None, None, passages), passages, note)
@@ -656,6 +692,18 @@ def decide_verdict(
     return "unexplained"
 
 
+@contextmanager
+def _on_declared(sim: PassageSimulator, declared: list[dict]) -> Iterator[None]:
+    """The simulator on the declared model (no accepted effect) inside the block: a joint
+    candidate's overrides hold every effect's."""
+    saved = sim.accepted
+    sim.accepted = [dict(a) for a in declared]
+    try:
+        yield
+    finally:
+        sim.accepted = saved
+
+
 def _try(
     obj: Objective,
     c: Candidate,
@@ -666,16 +714,91 @@ def _try(
     min_improvement: float,
     form: str,
     offsets: dict[str, float] | None = None,
+    *,
+    accepted: Sequence[AcceptedEffect] = (),
+    declared: list[dict] | None = None,
 ) -> AcceptedEffect | Rejected:
-    """Fit ``c`` and apply the three acceptance tests (module docstring)."""
+    """Fit ``c`` and apply the three acceptance tests (module docstring); with ``accepted``
+    effects, ``c`` is fitted alone (the greedy step, the others held) and then together with
+    them (the joint refit, from the greedy values), and judged by the joint fit against the
+    current model."""
     n = len(obj.dataset.passages)
     try:
         res = fit(obj, c, passages, x0=x1)
     except Exception as exc:  # noqa: BLE001 - a failed fit rejects the candidate
         return Rejected(c.label, f"fit failed: {exc}", 0.0)
+    if not accepted:
+        return _judge(obj, c, c, 0, passages, res, current, threshold, min_improvement, form,
+                      offsets)  # fmt: skip
+    names = [p.name for p in obj.dataset.passages]
+    joint = joint_candidate([a.candidate for a in accepted] + [c])
+    now = np.concatenate([effect_vector(a.candidate, a.parameters, names) for a in accepted])
+    # the current model on each passage alone (simulated already): the held-out "without"
+    without = {h: obj.evaluate(None, None, [h]) for h in passages}
+    with _on_declared(obj.sim, declared or [{} for _ in names]):
+        try:
+            res_joint = fit(obj, joint, passages, x0=np.r_[now, res.x])
+        except Exception as exc:  # noqa: BLE001 - a failed fit rejects the candidate
+            return Rejected(c.label, f"joint fit failed: {exc}", 0.0)
+        out = _judge(obj, c, joint, now.size, passages, res_joint, current, threshold,
+                     min_improvement, form, offsets, without)  # fmt: skip
+    if isinstance(out, AcceptedEffect):
+        before = _errors(res.evaluation.residuals, form, offsets)["all"]
+        after = _errors(res_joint.evaluation.residuals, form, offsets)["all"]
+        k, effects = 0, []
+        for a in accepted:
+            m = len(layout(a.candidate, n))
+            par, unc = _named(obj, a.candidate, res_joint.x[k : k + m], res_joint.std[k : k + m])
+            effects.append({"effect": a.candidate.label, "before": a.parameters, "after": par,
+                            "uncertainty": unc})  # fmt: skip
+            k += m
+        greedy, _ = _named(obj, c, res.x, res.std)
+        effects.append({"effect": c.label, "before": greedy, "after": out.parameters,
+                        "uncertainty": out.uncertainty})  # fmt: skip
+        out.refit = {"effects": effects, "e_all": {"before": before, "after": after}}
+    return out
+
+
+def _named(
+    obj: Objective, c: Candidate, x: np.ndarray, std: np.ndarray
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``c``'s fit vector as the report's parameters and uncertainties (a per-passage one
+    as ``{passage name: value}``)."""
+    params: dict[str, Any] = dict(c.fixed)
+    unc: dict[str, Any] = {}
+    for i, (p, own) in enumerate(layout(c, len(obj.dataset.passages))):
+        if own is None:
+            params[p.name] = float(x[i])
+            unc[p.name] = float(std[i])
+        else:
+            name = obj.dataset.passages[own].name
+            params.setdefault(p.name, {})[name] = float(x[i])
+            unc.setdefault(p.name, {})[name] = float(std[i])
+    return params, unc
+
+
+def _judge(
+    obj: Objective,
+    c: Candidate,
+    fitted: Candidate,
+    first: int,
+    passages: list[int],
+    res: FitResult,
+    current: Evaluation,
+    threshold: float,
+    min_improvement: float,
+    form: str,
+    offsets: dict[str, float] | None,
+    without: dict[int, Evaluation] | None = None,
+) -> AcceptedEffect | Rejected:
+    """The acceptance tests of ``c`` fitted as ``fitted`` (``c`` itself, or a joint candidate
+    whose entries from ``first`` on are ``c``'s, with ``without`` the current model on each
+    passage alone), against the ``current`` model."""
+    n = len(obj.dataset.passages)
     e0 = _errors(current.residuals, form, offsets)["all"]
     e1 = _errors(res.evaluation.residuals, form, offsets)["all"]
-    gain = res.cost_start - res.cost
+    joint = fitted is not c
+    gain = (float(current.vector @ current.vector) if joint else res.cost_start) - res.cost
     if gain <= threshold:
         return Rejected(
             c.label,
@@ -685,15 +808,16 @@ def _try(
     if e0 - e1 < min_improvement:
         return Rejected(c.label, f"e_all falls by {e0 - e1:.3g} only (< {min_improvement:g})", gain)
     ent = layout(c, n)
+    xc, sc = res.x[first : first + len(ent)], res.std[first : first + len(ent)]
     nulls = [(i, p) for i, (p, own) in enumerate(ent) if p.null is not None and own is None]
     if not nulls:  # only per-passage parameters (axle loads): one passage away from its null
         nulls = [(i, p) for i, (p, _) in enumerate(ent) if p.null is not None]
-    if nulls and not any(abs(res.x[i] - p.null) > 2.0 * res.std[i] for i, p in nulls):
+    if nulls and not any(abs(xc[i] - p.null) > 2.0 * sc[i] for i, p in nulls):
         names = ", ".join(
-            f"{p.name} = {res.x[i]:.4g} +- {res.std[i]:.2g} (null {p.null:g})" for i, p in nulls
+            f"{p.name} = {xc[i]:.4g} +- {sc[i]:.2g} (null {p.null:g})" for i, p in nulls
         )
         return Rejected(c.label, f"parameter not away from its null value: {names}", gain)
-    held, held_detail = _held_out(obj, c, passages, res, form)
+    held, held_detail = _held_out(obj, fitted, passages, res, form, without=without)
     if held is not None and (sum(held) <= 0.0 or sum(h > 0 for h in held) < len(held) / 2):
         return Rejected(
             c.label,
@@ -702,7 +826,7 @@ def _try(
             + ")",
             gain,
         )
-    held_channels = effect_holdout(obj, c, passages, res)
+    held_channels = effect_holdout(obj, fitted, passages, res)
     if held_channels and all(own is not None for _, own in ent):
         # only per-passage parameters (leaving a passage out tests nothing shared): the
         # channels scored with them fitted on the passage's other channels must improve
@@ -720,24 +844,20 @@ def _try(
                 + f"{sum(b for _, b in pairs):.3g} against {sum(a for a, _ in pairs):.3g})",
                 gain,
             )
-    values = expand(c, res.x, n)
+    values = expand(fitted, res.x, n)
     base_scenarios = [obj.sim.scenario_for(Job(p)) for p in range(n)]
-    overrides = [c.overrides(values[p], base_scenarios[p]) for p in range(n)]
-    params: dict[str, Any] = dict(c.fixed)
-    unc: dict[str, Any] = {}
-    for i, (p, own) in enumerate(ent):
-        if own is None:
-            params[p.name] = float(res.x[i])
-            unc[p.name] = float(res.std[i])
-        else:
-            name = obj.dataset.passages[own].name
-            params.setdefault(p.name, {})[name] = float(res.x[i])
-            unc.setdefault(p.name, {})[name] = float(res.std[i])
+    overrides = [fitted.overrides(values[p], base_scenarios[p]) for p in range(n)]
+    params, unc = _named(obj, c, xc, sc)
     return AcceptedEffect(c, params, unc, gain, held or [], overrides, held_channels, held_detail)
 
 
 def _held_out(
-    obj: Objective, c: Candidate, passages: list[int], full: FitResult, form: str
+    obj: Objective,
+    c: Candidate,
+    passages: list[int],
+    full: FitResult,
+    form: str,
+    without: dict[int, Evaluation] | None = None,
 ) -> tuple[list[float] | None, dict[str, Any]]:
     """Leave-one-passage-out gains of ``|r|^2`` on each held-out passage (``None``: one
     passage, no held-out test), and per held-out passage the shared parameters fitted without
@@ -749,6 +869,10 @@ def _held_out(
     of the leave-one-out fit, exact for parameters that enter linearly); ``h``'s own parameters
     (a phase) then take one step on ``h``'s rows with the shared ones held. The gain is
     simulated: ``|r_h|^2`` of the model without the effect less that with it.
+
+    A joint candidate (the simulator on the declared model, :func:`_try`) is scored against
+    ``without``, the current model on each passage, and the declared model's error is kept
+    beside (``declared``): all the effects' shared parameters are fitted without ``h``.
     """
     if len(passages) < 2 or full.jac is None:
         return None, {}
@@ -774,17 +898,19 @@ def _held_out(
             pred = r[hr] + jac[np.ix_(hr, np.flatnonzero(cols))] @ (x[cols] - full.x[cols])
             step, *_ = np.linalg.lstsq(jac[np.ix_(hr, own)], -pred, rcond=None)
             x[own] = np.clip(x[own] + step, lo[own], hi[own])
-        null_ev = obj.evaluate(None, None, [h])
+        null_ev = obj.evaluate(None, None, [h]) if without is None else without[h]
         with_ev = obj.evaluate(c, x, [h])
         null, with_effect = null_ev.vector, with_ev.vector
         gains.append(float(null @ null - with_effect @ with_effect))
         before, after = null_ev.residuals[0].channels, with_ev.residuals[0].channels
+        first = None if without is None else obj.evaluate(None, None, [h]).residuals[0].channels
         detail[obj.dataset.passages[h].name] = {
             "parameters": {p.name: float(x[i]) for i, (p, own) in enumerate(ent) if own is None},
             "error": {
                 ch: {
                     "without": before[ch].error(form),
                     "with": after[ch].error(form),
+                    **({} if first is None else {"declared": first[ch].error(form)}),
                 }
                 for ch in before
             },

@@ -313,7 +313,9 @@ def candidates(
             Candidate(
                 "load_spread",
                 "",
-                (Parameter("length_m", 0.0, 2.0, spread, null=spread),),
+                # the moment at a gauge changes as the square of a short spread except where
+                # the load passes over it: one step from the point load sees little of it
+                (Parameter("length_m", 0.0, 2.0, spread, null=spread, starts=SPREAD_STARTS),),
                 lambda v, sc: {"track.load_spread_m": v["length_m"]},
             )
         )
@@ -378,6 +380,9 @@ def _group_loads(groups: list[str]) -> Candidate:
 
 
 _CURVATURE = re.compile(r"^bridge_.+_(strain|moment_Nm)$")
+
+#: screening starts of the load spread [m] (about one and two sleeper spacings)
+SPREAD_STARTS = (0.5, 1.0)
 
 #: screening starts of a fixity factor (a quarter, a half and nine tenths of rigid)
 FIXITY_STARTS = (0.25, 0.5, 0.9)

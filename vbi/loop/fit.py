@@ -42,8 +42,10 @@ J. R. Stat. Soc. Suppl. 8(2), 184-197.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import dataclasses
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -56,6 +58,8 @@ from vbi.loop.passages import Job, PassageSimulator
 from vbi.loop.registration import Registration, model_on_times, register
 from vbi.loop.residual import PassageResidual, passage_residual
 from vbi.loop.whittle import CLEAN_DEVIANCE, whittle_residual
+from vbi.overrides import apply_overrides
+from vbi.scenario import Scenario
 
 FORMS = ("time", "spectral", "whittle")
 #: profile draws of the model's expected spectrum in the whittle form
@@ -531,3 +535,50 @@ def fit(
         int(sol.nfev),
         jac_full,
     )
+
+
+def joint_candidate(parts: Sequence[Candidate]) -> Candidate:
+    """Several effects as one candidate, to fit their parameters together (the joint refit of
+    :func:`vbi.loop.driver.run_loop`): the parameters side by side, renamed ``"i:name"`` (``i``
+    the effect's place in ``parts``; :func:`vbi.loop.effects.layout` of the joint candidate is
+    the effects' layouts one after the other), and the overrides of each effect in order, each
+    on the scenario the earlier ones made (an effect that scales what the scenario declares,
+    such as a group's load factor, scales what the earlier ones left).
+
+    Parameters
+    ----------
+    parts : sequence of Candidate
+        The effects, in the order they were accepted.
+
+    Returns
+    -------
+    Candidate
+        Effect ``"joint"``, target the parts' labels joined by ``" + "``.
+    """
+    parts = list(parts)
+    params = tuple(
+        dataclasses.replace(p, name=f"{i}:{p.name}")
+        for i, c in enumerate(parts)
+        for p in c.parameters
+    )
+
+    def overrides(v: Mapping[str, float], sc: Scenario) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for i, c in enumerate(parts):
+            ov = c.overrides({p.name: v[f"{i}:{p.name}"] for p in c.parameters}, sc)
+            out.update(ov)
+            sc = apply_overrides(sc, ov)
+        return out
+
+    return Candidate("joint", " + ".join(c.label for c in parts), params, overrides)
+
+
+def effect_vector(candidate: Candidate, parameters: Mapping[str, Any], names: Sequence[str]):
+    """The fit vector (:func:`vbi.loop.effects.layout`) of ``candidate`` at the values the
+    loop reports (``parameters``: a shared parameter's value, a per-passage one's
+    ``{passage name: value}``; ``names`` the passages in order)."""
+    out = []
+    for p, own in layout(candidate, len(names)):
+        v = parameters[p.name]
+        out.append(float(v if own is None else v[names[own]]))
+    return np.array(out, float)

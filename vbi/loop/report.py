@@ -132,22 +132,29 @@ def _passage_holdout(effects: list[dict]) -> list[str]:
         "",
         "Each effect's shared parameters fitted on the other passages (one Gauss-Newton step "
         "from the fit on all), and the error per channel of the passage left out, which the "
-        "fit did not see: without the effect (the model before it) and with it.",
+        "fit did not see: without the effect (the model before it) and with it; after a "
+        "joint refit (all the effects' shared parameters fitted without the passage) the "
+        "declared model's error first.",
     ]
     for name, detail in rows:
         chans = list(next(iter(detail.values()))["error"])
         pars = list(next(iter(detail.values()))["parameters"])
+        first = next(iter(next(iter(detail.values()))["error"].values()))
+        head = "declared / without / with" if "declared" in first else "without / with"
         out += ["", f"`{name}`:", ""]
         out.append(
-            "| passage left out | "
-            + " | ".join(pars + [f"{c} without / with" for c in chans])
-            + " |"
+            "| passage left out | " + " | ".join(pars + [f"{c} {head}" for c in chans]) + " |"
         )
         out.append("|---" * (1 + len(pars) + len(chans)) + "|")
         for p, d in detail.items():
             cells = [f"{d['parameters'][k]:.4g}" for k in pars]
             cells += [
-                f"{d['error'][c]['without']:.4g} / {d['error'][c]['with']:.4g}" for c in chans
+                " / ".join(
+                    f"{d['error'][c][k]:.4g}"
+                    for k in ("declared", "without", "with")
+                    if k in d["error"][c]
+                )
+                for c in chans
             ]
             out.append(f"| {p} | " + " | ".join(cells) + " |")
     return out
@@ -232,6 +239,16 @@ def markdown(report: LoopReport, figures: dict[str, str]) -> str:
             out.append(
                 "  - leave-one-passage-out gains of |r|²: "
                 + ", ".join(f"{g:.3g}" for g in e.held_out)
+            )
+        if e.refit:
+            out.append(
+                f"  - fitted together with the effects before it (joint refit): e_all "
+                f"{e.refit['e_all']['before']:.4g} (each effect fitted with the earlier ones "
+                f"held) -> {e.refit['e_all']['after']:.4g}; "
+                + "; ".join(
+                    f"`{r['effect']}` {_fmt(r['before'])} -> {_fmt(r['after'])}"
+                    for r in e.refit["effects"]
+                )
             )
     out += ["", "## Candidates rejected", ""]
     if not report.rejected:

@@ -11,8 +11,15 @@ short of the corrected one).
 What the data show and the model must say (the README's observations): the gauges read peaks
 s1 > s2 > s3 and negative dips while the axles are in the adjacent panel, which six independent
 simply supported panels cannot produce; a strain gauge's calibration (5 %) cannot explain a
-gauge a quarter low. The target of the issue, half the declared error on passages the fit did
-not see, is not reached (strict xfail below, with the numbers).
+gauge a quarter low. The loop adds the rail's load spread and then the continuity over the
+cross-beams, fitted together with the spread (the joint refit). The target of the issue, half
+the declared error on passages the fit did not see, is not reached (strict xfail below, with
+the numbers).
+
+Measured (2026-12-23, one worker at a load of 6-7): 279 simulations in 575 s, largest process
+1.4 GB (before the spread table's bounded grid and the spread's screening starts: continuity
+only, 192 simulations in 400 s with two workers at a load of 3-7, 268 s of them in two batches
+of a 1e-4 m spread's finite difference, largest process 10.6 GB).
 """
 
 from __future__ import annotations
@@ -65,7 +72,7 @@ def test_the_loop_reads_registers_and_reports_the_real_records(report, tmp_path)
     assert report.error_before["all"] == pytest.approx(0.3606, rel=0.01)
     assert report.error_before["s3_strain"] > report.error_before["s1_strain"]
     # the starts of dataset.toml came from a first fit: the registered shifts are a few ms
-    # (measured +3.6, -4.6, -7.2 ms with the continuity added), far inside the 0.3 s bound
+    # (measured +8.1, -7.0, -8.9 ms with the spread and the continuity), far inside 0.3 s
     assert all(abs(s) < 0.02 for s in report.time_shift_s.values()), report.time_shift_s
     # the noise from the quiet record, through the 20 Hz low-pass: below a micro-strain
     assert all(0 < v < 1.5e-6 for v in report.dataset.noise_rms.values())
@@ -75,15 +82,23 @@ def test_the_loop_reads_registers_and_reports_the_real_records(report, tmp_path)
 
 def test_no_gauge_calibration_explains_the_structure(report):
     # a foil gauge's gain is known to 5 %: s3's 26 % deficit is left to the structure. What the
-    # loop adds is the rotational continuity over the cross-beams (measured fixity 0.150; the
-    # README's negative dips while axles are in the adjacent panel), and the rest is unexplained
+    # loop adds is the spread of the axle loads by the rail over the sleepers (a Winkler
+    # length of 0.915 m: (4 EI_rail / k)^(1/4) of a rail on timber sleepers is 0.7-1.0 m) and
+    # the rotational continuity over the cross-beams (fixity 0.130, refitted with the spread
+    # from 0.952 m and 0.129: the README's negative dips while axles are in the adjacent
+    # panel); e_all 0.3606 -> 0.2657, and the rest is unexplained
     labels = [e.candidate.label for e in report.effects]
     assert not any(lab.startswith("sensor") for lab in labels), labels
     assert report.verdict == "unexplained"
-    assert labels[0] == "supports[continuity]"
-    fixity = report.effects[0].parameters["fixity"]
-    assert 0.05 < fixity < 0.4  # measured 0.150
-    assert report.error_after["all"] < report.error_before["all"]
+    assert labels == ["load_spread[]", "supports[continuity]"]
+    length = report.effects[0].parameters["length_m"]
+    assert 0.6 < length < 1.2  # measured 0.915
+    fixity = report.effects[1].parameters["fixity"]
+    assert 0.05 < fixity < 0.4  # measured 0.130
+    refit = report.effects[1].refit
+    assert refit["effects"][0]["after"]["length_m"] == pytest.approx(length, rel=1e-12)
+    assert refit["e_all"]["after"] <= refit["e_all"]["before"]  # measured 0.2678 -> 0.2676
+    assert report.error_after["all"] < 0.8 * report.error_before["all"]  # measured 0.737
 
 
 def test_both_hold_outs_per_passage_and_channel(report):
@@ -94,29 +109,34 @@ def test_both_hold_outs_per_passage_and_channel(report):
     assert set(held["time_shift"]) == set(names)
     for p in names:
         assert set(held["time_shift"][p]) == set(channels)
-    # leave one passage out: the shared fixity refitted on every two-passage subset (measured
-    # 0.151, 0.177, 0.117 without train3, train4, train6) and the left-out passage's error
-    subsets = held["effects"][0]["without_each_passage"]
+    # leave one passage out: the spread and the fixity refitted together on every two-passage
+    # subset (measured 0.909, 0.973, 0.856 m and 0.128, 0.156, 0.101 without train3, train4,
+    # train6) and the left-out passage's error, the declared model's beside it
+    subsets = held["effects"][1]["without_each_passage"]
     assert set(subsets) == set(names)
-    fits = [subsets[p]["parameters"]["fixity"] for p in names]
-    full = report.effects[0].parameters["fixity"]
-    assert max(abs(f - full) for f in fits) < 0.08, fits
+    for key, full, tol in (
+        ("0:length_m", report.effects[0].parameters["length_m"], 0.15),
+        ("1:fixity", report.effects[1].parameters["fixity"], 0.08),
+    ):
+        fits = [subsets[p]["parameters"][key] for p in names]
+        assert max(abs(f - full) for f in fits) < tol, (key, fits)
     for p in names:
         assert set(subsets[p]["error"]) == set(channels)
+        assert all("declared" in e for e in subsets[p]["error"].values())
 
 
 @pytest.mark.xfail(
     strict=True,
     reason="issue 20's target, half the declared model's error on passages the fit did not "
-    "see, is not reached: the continuity cuts s3's error by a quarter and raises s1's (the "
-    "mid-panel gauge reads 15-35 % above any beam of the declared family that fits the outer "
-    "two); the best beam family of a separate quasi-static study (continuity 0.3, a 1.2 m "
-    "Winkler spread, a common load factor 1.3) reaches 0.230 against the declared 0.341",
+    "see, is not reached: the spread and the continuity fitted together without each passage "
+    "leave 0.52, 0.74 and 0.45 of its declared sum of e_c^2 (train3, train4, train6; 0.25 is "
+    "the target): s3's and s2's errors fall, s1's does not (the mid-panel gauge reads 15-35 % "
+    "above any beam of the declared family that fits the outer two)",
 )
 def test_the_error_on_left_out_passages_is_halved(report):
-    subsets = report.held_out()["effects"][0]["without_each_passage"]
+    subsets = report.held_out()["effects"][-1]["without_each_passage"]
     for p, entry in subsets.items():
         errs = entry["error"]
-        before = sum(e["without"] ** 2 for e in errs.values())
+        before = sum(e["declared"] ** 2 for e in errs.values())
         after = sum(e["with"] ** 2 for e in errs.values())
         assert after <= 0.25 * before, (p, before, after)

@@ -18,6 +18,8 @@ References
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol
@@ -552,7 +554,48 @@ SPREAD_TABLE_DENSITY = 8
 SPREAD_TABLE_MIN_SPACING_M = 1e-3
 
 
+#: spread tables kept per process (:func:`spread_shapes`), the most recently used
+SPREAD_MEMO_SIZE = 16
+_SPREAD_MEMO: OrderedDict[str, ModeShapes] = OrderedDict()
+
+
+def _spread_key(shapes: ModeShapes, spread: LoadSpread, length_m: float) -> str | None:
+    """A digest of everything a continuous spread table depends on (``None``: not kept)."""
+    if isinstance(shapes, SineModeShapes):
+        arrays = (shapes.span_start_m, shapes.span_length_m, shapes.wavenumber_per_m)
+    elif isinstance(shapes, TabulatedModeShapes):
+        arrays = (shapes.s_m, shapes.values, shapes.slopes, np.array([shapes.taper_m]))
+    else:
+        return None
+    h = hashlib.sha256(type(shapes).__name__.encode())
+    extra = np.array([spread.length_m, spread.reach_m, float(length_m)], dtype=float)
+    for a in (*arrays, spread.offsets_m, spread.weights, extra):
+        a = np.ascontiguousarray(a, dtype=float)
+        h.update(str(a.shape).encode())
+        h.update(a.tobytes())
+    h.update(spread.kernel.encode())
+    return h.hexdigest()
+
+
 def spread_shapes(shapes: ModeShapes, spread: LoadSpread, length_m: float = 0.0) -> ModeShapes:
+    """:func:`spread_table`, kept per process for the last :data:`SPREAD_MEMO_SIZE` inputs
+    (the passages of one bridge, and the loop's runs that change only the vehicle, share
+    their tables; keyed by a digest of the shapes' arrays and the kernel)."""
+    key = _spread_key(shapes, spread, length_m) if spread.smooth else None
+    if key is None:
+        return spread_table(shapes, spread, length_m)
+    table = _SPREAD_MEMO.get(key)
+    if table is None:
+        table = spread_table(shapes, spread, length_m)
+        _SPREAD_MEMO[key] = table
+        while len(_SPREAD_MEMO) > SPREAD_MEMO_SIZE:
+            _SPREAD_MEMO.popitem(last=False)
+    else:
+        _SPREAD_MEMO.move_to_end(key)
+    return table
+
+
+def spread_table(shapes: ModeShapes, spread: LoadSpread, length_m: float = 0.0) -> ModeShapes:
     """Any point-load shapes ``f(s)`` (mode shapes, or influence lines tabulated as
     :class:`TabulatedModeShapes` with one column per quantity) as the shapes of the load
     spread by ``spread``: ``sum_j w_j f(s + d_j)``, the one route of the contacts' shapes

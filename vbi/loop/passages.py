@@ -16,6 +16,7 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 
 import pandas as pd
+from threadpoolctl import threadpool_limits
 
 from vbi.config import ScenarioError
 from vbi.loop.dataset import Dataset
@@ -148,10 +149,15 @@ class PassageSimulator:
                     self.close()  # fresh workers (forked from this process: instant)
                 outcomes = self._in_pool(items)
             else:
-                outcomes = [
-                    self._outcome(lambda s=s: _simulate_columns(s, self.columns), j)
-                    for _, (j, s) in items
-                ]
+                # one BLAS thread, as in the workers (vbi.worker_threads): beside other
+                # processes OpenBLAS's spinning threads wait on each other (Lerelva's span
+                # line, a 480-DOF eigen-problem: 11.5 s with two threads at a load of 7, 0.19 s
+                # with one)
+                with threadpool_limits(limits=1):
+                    outcomes = [
+                        self._outcome(lambda s=s: _simulate_columns(s, self.columns), j)
+                        for _, (j, s) in items
+                    ]
             for (key, _), data in zip(items, outcomes, strict=True):
                 self._cache[key] = data
             self.simulations += len(items)

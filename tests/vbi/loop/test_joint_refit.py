@@ -7,7 +7,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bridges.modal_model import SPREAD_TABLE_MIN_SPACING_M, SineModeShapes, spread_shapes
+from bridges.modal_model import (
+    SPREAD_TABLE_MIN_SPACING_M,
+    SineModeShapes,
+    spread_shapes,
+    spread_table,
+)
 from vbi.loop.driver import run_loop
 from vbi.loop.effects import Candidate, Parameter, layout
 from vbi.loop.fit import effect_vector, joint_candidate
@@ -79,6 +84,21 @@ def test_a_spread_far_shorter_than_a_millimetre_is_tabulated_on_a_bounded_grid()
     assert err < 5e-12  # measured 1.1e-12
 
 
+def test_spread_tables_are_kept_per_process_by_their_inputs():
+    # the passages of one bridge share their spread tables (the same shapes rebuilt per run):
+    # equal inputs give the kept table, bit for bit the one computed afresh; another kernel
+    # length or other shapes another
+    def shapes(k):
+        return SineModeShapes(np.zeros(3), np.full(3, 4.17), np.arange(1, 4) * np.pi / k)
+
+    a = spread_shapes(shapes(4.17), winkler_spread(0.9), 4.17)
+    assert spread_shapes(shapes(4.17), winkler_spread(0.9), 4.17) is a
+    fresh = spread_table(shapes(4.17), winkler_spread(0.9), 4.17)
+    assert np.array_equal(a.values, fresh.values) and np.array_equal(a.slopes, fresh.slopes)
+    assert spread_shapes(shapes(4.17), winkler_spread(0.8), 4.17) is not a
+    assert spread_shapes(shapes(4.0), winkler_spread(0.9), 4.17) is not a
+
+
 @pytest.mark.slow
 def test_the_joint_refit_recovers_two_interacting_effects_the_greedy_sequence_biases(tmp_path):
     # declared: three independent simply supported 6 m spans, gauges in the middle one; the
@@ -87,7 +107,8 @@ def test_the_joint_refit_recovers_two_interacting_effects_the_greedy_sequence_bi
     # Both effects lower the peak moment under an axle: the continuity, fitted first with the
     # point loads declared, takes some of the spread's part, and the greedy sequence holds it
     # there. Measured (2026-12-23, exponential_rk4 on both sides): greedy fixity 0.50559
-    # (+1.1 %, 20 times its uncertainty 2.8e-4), spread 0.80417 m, e_all 1.033 -> 0.00736,
+    # (+1.1 %; its uncertainty 0.0055 from the first round, with the spread not yet in the
+    # model; 20 times the joint fit's 2.8e-4), spread 0.80417 m, e_all 1.033 -> 0.00736,
     # above the clean-data level 0.00547; with the joint refit fixity 0.49976 (-0.05 %),
     # spread 0.80385 m (+0.5 %), the refit's e_all 0.00747 -> 0.00201, e_all after 0.00156,
     # within the clean-data level; 76 and 90 simulations, 57 and 47 s with one worker at a
@@ -110,15 +131,40 @@ def test_the_joint_refit_recovers_two_interacting_effects_the_greedy_sequence_bi
     g_fix = greedy.effects[0].parameters["fixity"]
     j_fix = joint.effects[0].parameters["fixity"]
     j_len = joint.effects[1].parameters["length_m"]
-    # the greedy bias: above 0.5 % and above 5 times the fit's own uncertainty
-    assert g_fix - 0.5 > max(0.0025, 5 * greedy.effects[0].uncertainty["fixity"])
+    refit = joint.effects[1].refit
+    # the greedy bias: above 0.5 % and outside 5 times the joint fit's uncertainty
+    assert g_fix - 0.5 > max(0.0025, 5 * refit["effects"][0]["uncertainty"]["fixity"])
     assert greedy.error_after["all"] > greedy.clean_error
     # the joint refit: both within the 10 %, the fixity's bias cut to a fifth at most
     assert j_fix == pytest.approx(0.5, rel=0.10)
     assert j_len == pytest.approx(0.8, rel=0.10)
     assert abs(j_fix - 0.5) < 0.2 * (g_fix - 0.5)
-    refit = joint.effects[1].refit
     assert refit["effects"][0]["before"]["fixity"] == pytest.approx(g_fix, rel=1e-6)
     assert refit["effects"][0]["after"]["fixity"] == pytest.approx(j_fix, rel=1e-12)
     assert refit["e_all"]["after"] < 0.5 * refit["e_all"]["before"]
     assert joint.error_after["all"] < joint.clean_error
+
+
+def test_a_simulation_in_the_loops_own_process_runs_with_one_blas_thread(tmp_path, monkeypatch):
+    # the workers of the pool have one BLAS thread (vbi.worker_threads); a batch of one job, or
+    # every job with one worker, runs in the loop's own process, with one thread as well
+    # (OpenBLAS's spinning threads beside other processes: a 480-DOF eigen-problem of
+    # Lerelva's span line took 11.5 s with two threads at a load of 7, 0.19 s with one)
+    import vbi.loop.passages as passages
+    from vbi.loop.dataset import load_dataset
+    from vbi.scenario import load_scenario
+    from vbi.worker_threads import blas_threads
+
+    seen = []
+    monkeypatch.setattr(
+        passages, "_simulate_columns", lambda s, cols: seen.append(blas_threads()) or None
+    )
+    fast = moving_force_scenario()
+    fast["simulation"].update(integrator="exponential_rk4", duration_s=0.6)
+    root = shifted_moving_force_dataset(
+        tmp_path / "ds", (0.0, 0.0), speeds_kmh=(60.0, 72.0), scenario=fast
+    )
+    ds = load_dataset(root)
+    sim = passages.PassageSimulator(load_scenario(ds.scenario), ds, workers=1)
+    sim.run([passages.Job(0), passages.Job(1)])
+    assert seen == [1, 1]

@@ -35,7 +35,15 @@ from vbi.overrides import apply_overrides
 from vbi.scenario import load_scenario
 from vbi.simulate import simulate
 
-DATASET = Path(__file__).resolve().parents[2] / "shared" / "datasets" / "lerelva_stringer"
+# beside the checkout (../shared), else the workplace's copy (a worktree sits deeper)
+DATASET = next(
+    (
+        root / "shared" / "datasets" / "lerelva_stringer"
+        for root in (Path(__file__).resolve().parents[2], Path("/work"))
+        if (root / "shared" / "datasets" / "lerelva_stringer").is_dir()
+    ),
+    Path(__file__).resolve().parents[2] / "shared" / "datasets" / "lerelva_stringer",
+)
 FAST = {
     "simulation.integrator": "exponential_rk4",
     "bridge.n_modes": 18,

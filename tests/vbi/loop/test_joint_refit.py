@@ -111,8 +111,8 @@ def test_the_joint_refit_recovers_two_interacting_effects_the_greedy_sequence_bi
     # model; 20 times the joint fit's 2.8e-4), spread 0.80417 m, e_all 1.033 -> 0.00736,
     # above the clean-data level 0.00547; with the joint refit fixity 0.49976 (-0.05 %),
     # spread 0.80385 m (+0.5 %), the refit's e_all 0.00747 -> 0.00201, e_all after 0.00156,
-    # within the clean-data level; 76 and 90 simulations, 57 and 47 s with one worker at a
-    # load of 6-7
+    # within the clean-data level; 76 and 90 simulations (57 and 47 s with one worker at a
+    # load of 6-7; the test 71 s with two)
     sc = strain_line_scenario()
     sc["simulation"]["integrator"] = "exponential_rk4"  # the exact moving-force route
     truth = {

@@ -16,10 +16,12 @@ cross-beams, fitted together with the spread (the joint refit). The target of th
 the declared error on passages the fit did not see, is not reached (strict xfail below, with
 the numbers).
 
-Measured (2026-12-23, one worker at a load of 6-7): 279 simulations in 575 s, largest process
-1.4 GB (before the spread table's bounded grid and the spread's screening starts: continuity
-only, 192 simulations in 400 s with two workers at a load of 3-7, 268 s of them in two batches
-of a 1e-4 m spread's finite difference, largest process 10.6 GB).
+Measured (2026-12-23): the module's loop 178 s with two workers starting at a load of 1.7
+(3 passed, 1 xfailed in 182 s; 437 s at a load of 7); benchmarks/bench_loop.py --parts lerelva
+279 simulations in 404 s with one worker at a load of 5-6, largest process 2.7 GB (before the
+spread table's bounded grid, the spread's screening starts and one BLAS thread in the loop's
+own process: continuity only, 192 simulations in 400 s with two workers at a load of 3-7,
+268 s of them in two batches of a 1e-4 m spread's finite difference, largest process 10.6 GB).
 """
 
 from __future__ import annotations

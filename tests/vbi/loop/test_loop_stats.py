@@ -180,7 +180,11 @@ def test_profile_unknown_clean_records_get_nothing_added_in_19_of_20(tmp_path):
     # candidate must then be rejected by the chance threshold (margin 3 x the largest chance
     # gain of the clean draws). Cost: one clean draw stopping at that level is 33 simulations
     # (9 of the baseline's 3-draw ensemble, 24 of the calibration), 640 s at a load of 5-14 on
-    # 2 cores (about 3 minutes idle): 20 draws are 1 to 3.5 hours, by hand only; not run yet
+    # 2 cores (about 3 minutes idle): 20 draws are 1 to 3.5 hours, by hand only. Run by hand
+    # (2026-12-24, 1 worker, load about 5, the draws of this test one at a time): draw 0 (seed
+    # 300) clean, nothing added, e_all 0.288 against its level 0.396, 33 simulations in 125 s;
+    # draw 1 (seed 301) still running after 13 minutes (screened: above its level) and stopped
+    # for the session's end. The full test has not run
     added = []
     for k in range(20):
         report = _loop(_dataset(tmp_path, f"clean{k}", known=False, seed=300 + k))

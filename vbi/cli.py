@@ -361,13 +361,18 @@ def _cmd_spectrum(args: argparse.Namespace) -> int:
 def _cmd_loop(args: argparse.Namespace) -> int:
     # lazy: the subcommands import drake and the package on demand (fast --help, psd)
     from vbi.loop.dataset import load_dataset
-    from vbi.loop.driver import run_loop
+    from vbi.loop.driver import check_loop_settings, run_loop
     from vbi.loop.predict import predict
     from vbi.loop.report import write_report
     from vbi.overrides import apply_overrides, parse_overrides
     from vbi.run_folder import RunFolder
     from vbi.scenario import load_scenario
 
+    try:  # bad options: exit 2 like bad keys, before the dataset is read
+        check_loop_settings(workers=args.workers, max_effects=args.max_effects)
+    except ValueError as exc:
+        print(f"vbi: option error: {exc}", file=sys.stderr)
+        return 2
     settings = {}
     if args.time_shift_max is not None:
         settings["time_shift_max_s"] = args.time_shift_max
@@ -387,6 +392,7 @@ def _cmd_loop(args: argparse.Namespace) -> int:
             dataset,
             workers=args.workers,
             max_effects=args.max_effects,
+            joint_refit=not args.no_joint_refit,
             log=say,
             scenario_overrides=overrides,
         )
@@ -538,6 +544,13 @@ def build_parser() -> argparse.ArgumentParser:
     loop.add_argument("--out", help="output folder (default vbi_out/loop_<dataset name>)")
     loop.add_argument("--workers", type=int, default=None, help="worker processes (default: cores)")
     loop.add_argument("--max-effects", type=int, default=2, help="effects added at most")
+    loop.add_argument(
+        "--no-joint-refit",
+        action="store_true",
+        help="keep each accepted effect at its own fit (greedy only): by default every "
+        "effect accepted so far is refitted together with the new one (effects that trade "
+        "against each other, e.g. a load spread and a support continuity)",
+    )
     loop.add_argument("--overwrite", action="store_true", help="replace an existing --out folder")
     loop.add_argument("--quiet", action="store_true", help="no progress lines")
     loop.add_argument(

@@ -655,6 +655,16 @@ CASES: dict[str, Case] = {
         "gain_tolerance = 1.5: must be a number > 0 and < 1",
         _one_passage_dataset("gain_tolerance = 1.5\n"),
     ),
+    "loop_max_effects_negative": Case(
+        ("loop", "{d}/ds", "--max-effects", "-1"),
+        "max_effects (--max-effects) = -1: allowed an integer >= 0",
+        _one_passage_dataset(),
+    ),
+    "loop_workers_zero": Case(
+        ("loop", "{d}/ds", "--workers", "0"),
+        "workers (--workers) = 0: allowed an integer >= 1",
+        _one_passage_dataset(),
+    ),
     # --- the convergence study (python -m studies.convergence) ----------------------------
     "study_missing_scenario": Case(("modes", "{d}/nope.toml"), "scenario file", tool="study"),
     "study_values_not_numbers": Case(

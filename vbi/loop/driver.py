@@ -389,6 +389,36 @@ def _register(obj: Objective, ev: Evaluation, passages: list[int], note) -> Eval
     return obj.evaluate(None, None, passages)
 
 
+def check_loop_settings(
+    *,
+    workers: int | None = None,
+    max_effects: int = 2,
+    max_candidates: int = 3,
+    calibration_draws: int = 200,
+    margin: float = 3.0,
+) -> None:
+    """Refuse a loop setting outside its range, naming it (before any simulation).
+
+    Raises
+    ------
+    ValueError
+        ``workers`` (``--workers``) not a positive integer, ``max_effects``
+        (``--max-effects``) negative, ``max_candidates`` below 1, ``calibration_draws``
+        below 2 (a quantile needs draws), or ``margin`` not positive.
+    """
+    checks = (
+        ("workers (--workers)", workers, workers is None or workers >= 1, "an integer >= 1"),
+        ("max_effects (--max-effects)", max_effects, max_effects >= 0, "an integer >= 0"),
+        ("max_candidates", max_candidates, max_candidates >= 1, "an integer >= 1"),
+        ("calibration_draws", calibration_draws, calibration_draws >= 2, "an integer >= 2"),
+        ("margin", margin, margin > 0, "a number > 0"),
+    )
+    for name, value, ok, allowed in checks:
+        integer = name != "margin"
+        if (integer and value is not None and not isinstance(value, int | np.integer)) or not ok:
+            raise ValueError(f"{name} = {value!r}: allowed {allowed}")
+
+
 def run_loop(
     dataset: str | Path | Dataset,
     *,
@@ -443,6 +473,13 @@ def run_loop(
         interact (a continuity and a load spread both lower the peak moment) bias each other
         when each is fitted with the earlier ones held. ``False``: the greedy sequence alone.
     """
+    check_loop_settings(
+        workers=workers,
+        max_effects=max_effects,
+        max_candidates=max_candidates,
+        calibration_draws=calibration_draws,
+        margin=margin,
+    )
     say = log or (lambda _msg: None)
     ds = dataset if isinstance(dataset, Dataset) else load_dataset(dataset)
     overrides = dict(scenario_overrides or {})

@@ -168,3 +168,30 @@ def test_a_simulation_in_the_loops_own_process_runs_with_one_blas_thread(tmp_pat
     sim = passages.PassageSimulator(load_scenario(ds.scenario), ds, workers=1)
     sim.run([passages.Job(0), passages.Job(1)])
     assert seen == [1, 1]
+
+
+@pytest.mark.parametrize(("flag", "expected"), [((), True), (("--no-joint-refit",), False)])
+def test_vbi_loop_passes_the_joint_refit_choice_to_the_loop(tmp_path, monkeypatch, flag, expected):
+    # the CLI's --no-joint-refit reaches run_loop(joint_refit=False); the default is the joint
+    # refit. The loop itself is replaced: what is checked is the command's wiring
+    import vbi.loop.driver as driver
+    from vbi.cli import main
+
+    seen = {}
+
+    def fake_run_loop(dataset, **kwargs):
+        seen.update(kwargs)
+        raise ValueError("stopped by the test")
+
+    monkeypatch.setattr(driver, "run_loop", fake_run_loop)
+    root = tmp_path / "ds"
+    root.mkdir()
+    (root / "scenario.toml").write_text("")  # the default scenario
+    (root / "dataset.toml").write_text(
+        '[dataset]\nname = "w"\nscenario = "scenario.toml"\n[[channel]]\nname = "uz"\n'
+        'model = "bridge_span1_midspan_displacement_m"\n[[passage]]\nfile = "p0.csv"\n'
+    )
+    (root / "p0.csv").write_text("time_s,uz\n" + "".join(f"{k / 100},0\n" for k in range(20)))
+    code = main(["loop", str(root), "--out", str(tmp_path / "out"), *flag])
+    assert code == 1  # the test's ValueError, reported as a one-line error
+    assert seen["joint_refit"] is expected

@@ -22,6 +22,22 @@ spreading over the gauges, the deck's dynamics or a gauge that does not see the 
 can. For independent simply supported spans, moreover, the moment in a span with no axle on it
 is zero (its own reactions carry nothing). Both are reported as RMS over the samples where
 they apply, measured and model, relative to the measured strain's RMS there.
+
+**The gauges weigh the train** (``weighing_area`` of :func:`bending_check`): with ``M'' =
+-q`` the same combination is, at every instant, ``c = (-z / EI) int G(x) q(x) dx`` with ``G``
+the tent of height ``(x2 - x1)(x3 - x2) / (x3 - x1)`` at ``x2``, zero outside ``[x1, x3]``
+(the Green's function of the second difference). Over a whole passage from rest to rest each
+axle ``P_i`` crosses the tent once at the speed ``v``, so::
+
+    int c dt = (-z / EI) (x2 - x1)(x3 - x2) / 2 * sum_i P_i / v
+
+whatever the supports, the continuity, the load spread (a spread keeps each axle's total) or
+the deck's dynamics (its inertia load ``-m w_tt`` integrates to the change of momentum, zero
+from rest to rest); a zero-phase low-pass keeps the area. The ratio of the record's area to
+the model's (:func:`describe`, ``weighing_ratio``) is the factor on the axle loads the three
+gauges see together: a ratio far from what the trains can carry (the loads of a unit are
+known to about 10 %) says the gauges do not see the declared section's bending alike (a gain,
+a fibre distance, a local effect at one gauge), which no support or load parameter can fix.
 """
 
 from __future__ import annotations
@@ -125,6 +141,7 @@ def bending_check(
     gauges_m: Sequence[float],
     positions: NDArray[np.float64],
     span_m: tuple[float, float] | None = None,
+    dt_s: float | None = None,
 ) -> dict[str, float]:
     """The combinations of three gauges' strains that quasi-static beam bending forbids
     (module docstring).
@@ -140,6 +157,9 @@ def bending_check(
     span_m : (start, end), optional
         The gauges' span, for independent simply supported spans (zero moment without an
         axle on it); None: not checked.
+    dt_s : float, optional
+        The sampling step [s]: the passage's ``int c dt`` (``weighing_area``, strain s) is
+        returned too.
 
     Returns
     -------
@@ -147,7 +167,8 @@ def bending_check(
         ``linear_rms`` (RMS of ``c`` where no axle is between the outer gauges),
         ``linear_ref_rms`` (RMS of the middle gauge there), ``linear_samples``; with
         ``span_m``: ``unloaded_rms`` (RMS over the gauges where no axle is on the span),
-        ``unloaded_samples``.
+        ``unloaded_samples``; with ``dt_s``: ``weighing_area`` [s] (the module docstring's
+        ``int c dt``, positive for downward loads seen by gauges below the neutral axis).
     """
     e = np.asarray(strain, dtype=float)
     order = np.argsort(np.asarray(gauges_m, dtype=float))
@@ -162,6 +183,8 @@ def bending_check(
         "linear_ref_rms": float(np.sqrt(np.mean(e[free, 1] ** 2))) if free.any() else math.nan,
         "linear_samples": int(free.sum()),
     }
+    if dt_s is not None:
+        out["weighing_area"] = float(np.sum(c) * dt_s)
     if span_m is not None:
         lo, hi = span_m
         empty = ~np.any((positions >= lo) & (positions <= hi), axis=1)
@@ -235,9 +258,12 @@ def describe(
         names = [g[0] for g in trio]
         xs = [g[1] for g in trio]
         span = (float(edges[k]), float(edges[k + 1])) if independent else None
-        meas = bending_check(residual.aligned.measured[names].to_numpy(float), xs, pos, span)
-        sim = bending_check(residual.aligned.simulated[names].to_numpy(float), xs, pos, span)
+        dt = float(np.median(np.diff(t))) if len(t) > 1 else None
+        meas = bending_check(residual.aligned.measured[names].to_numpy(float), xs, pos, span, dt)
+        sim = bending_check(residual.aligned.simulated[names].to_numpy(float), xs, pos, span, dt)
         row = {"channels": names, "gauges_m": xs, "measured": meas, "model": sim}
+        if dt is not None and sim["weighing_area"] != 0.0:
+            row["weighing_ratio"] = meas["weighing_area"] / sim["weighing_area"]
         if noise:
             a = (xs[2] - xs[1]) / (xs[2] - xs[0])
             sig = [noise.get(n, 0.0) for n in names]

@@ -188,6 +188,13 @@ def _character(report: LoopReport) -> list[str]:
                 f"{b.get('noise_rms', float('nan')):.3g}; middle gauge RMS "
                 f"{m['linear_ref_rms']:.3g})"
             )
+            if "weighing_ratio" in b:
+                out.append(
+                    f"- the gauges {', '.join(b['channels'])} weigh the train at "
+                    f"{b['weighing_ratio']:.3g} times the model's axle loads (the combination's "
+                    "time integral over the passage: for any beam, supports, load spread or "
+                    "deck dynamics it is (x2 - x1)(x3 - x2)/2 (-z/EI) sum P / v)"
+                )
             if "unloaded_rms" in m:
                 out.append(
                     f"- independent simply supported spans forbid strain with no axle on the "

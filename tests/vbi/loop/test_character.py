@@ -78,6 +78,36 @@ def test_a_continuous_beam_is_allowed_by_bending_and_forbidden_for_independent_s
     assert got["unloaded_rms"] == pytest.approx(np.sqrt(np.mean(eps**2)), rel=1e-12)
 
 
+def test_the_gauges_weigh_the_train_whatever_the_supports_and_the_load_spread():
+    # int c dt = (-z / EI)(x2 - x1)(x3 - x2) / 2 sum P / v over a passage from rest to rest
+    # (module docstring): the closed-form simply supported strains, the same plus any support
+    # moment linear in x (a continuity or an end restraint: M_B(a) x / L, here an arbitrary
+    # function of the load's place) and the loads spread over five points
+    v, dt = 20.0, 1 / 4096
+    t = np.arange(0.0, 1.8, dt)  # the first axle from -5 m to 31 m, the last past L
+    pos = _train(t)
+    z, ei = -0.32, 1.7e8
+
+    def strains(positions, weight=1.0, restraint=0.0):
+        m = [_simply_supported_moment(x, positions) * weight for x in GAUGES]
+        on = (positions >= 0.0) & (positions <= L)
+        mb = restraint * np.sum(np.where(on, np.sin(np.pi * positions / L), 0.0) * P, axis=1)
+        return np.column_stack([-z * (mi + mb * x / L) / ei for mi, x in zip(m, GAUGES)])
+
+    closed = -z / ei * (2.085 - 1.085) * (3.085 - 2.085) / 2 * P.sum() / v
+    point = bending_check(strains(pos), GAUGES, pos, dt_s=dt)["weighing_area"]
+    # the rectangle rule on the tent crossings: measured 8.5e-7 relative at 1/4096 s
+    assert point == pytest.approx(closed, rel=3e-6)
+    restrained = bending_check(strains(pos, restraint=-0.4), GAUGES, pos, dt_s=dt)
+    assert restrained["weighing_area"] == pytest.approx(point, rel=1e-12)  # measured 1e-15
+    spread = sum(
+        strains(pos + d, w)
+        for d, w in zip((-0.6, -0.3, 0.0, 0.3, 0.6), (0.1, 0.2, 0.4, 0.2, 0.1), strict=True)
+    )
+    got = bending_check(spread, GAUGES, pos, dt_s=dt)["weighing_area"]
+    assert got == pytest.approx(closed, rel=3e-6)
+
+
 def test_where_finds_the_window_of_the_residual_and_the_axles_then():
     t = np.arange(0.0, 3.0, 1 / 512)
     model = np.sin(2 * np.pi * 1.3 * t)
@@ -131,3 +161,9 @@ def test_describe_checks_the_strain_gauges_of_one_span_in_a_passage():
         assert m["linear_rms"] == pytest.approx(ref, rel=1e-9, abs=1e-18)
         assert m["unloaded_rms"] == 0.0 and check["model"]["linear_rms"] < 1e-18
         assert set(out["where"]) == {"ea", "eb", "ec"}
+        # the weighing: the record's int c dt over the model's; gauge c 20 % high lowers it by
+        # 0.2 (x_b - x_a) / (x_c - x_a) int eps_c dt
+        e = good.to_numpy()
+        area = np.sum(e[:, 1] - 0.5 * e[:, 0] - 0.5 * e[:, 2])
+        expected = 1.0 - expect * np.sum(e[:, 2]) / area  # expect = 0.2 x 0.5
+        assert check["weighing_ratio"] == pytest.approx(expected, rel=1e-9)

@@ -103,6 +103,19 @@ def test_no_gauge_calibration_explains_the_structure(report):
     assert report.error_after["all"] < 0.8 * report.error_before["all"]  # measured 0.737
 
 
+def test_the_three_gauges_weigh_the_train_at_three_times_its_loads(report):
+    # the time integral of s1 - (s2 + s3) / 2 over a passage is (-z/EI)(1 m)(1 m)/2 sum P / v
+    # for ANY beam, supports, load spread or deck dynamics (vbi.loop.character): the records
+    # give 2.9-3.4 times the model's (measured by the lead's separate quasi-static model of
+    # the panel: 2.86, 3.43, 2.99 for train3, train4, train6), far beyond what a unit's loads
+    # can vary (the thesis's unit masses 85-106 t against 96.3 t). No parameter of the
+    # declared family can move it: the mid-panel gauge does not see the beam's bending as the
+    # outer two do, and the loop's verdict stays "unexplained"
+    ratios = {p: ch["bending"][0]["weighing_ratio"] for p, ch in report.character.items()}
+    assert set(ratios) == {p.name for p in report.dataset.passages}
+    assert all(2.5 < r < 4.0 for r in ratios.values()), ratios
+
+
 def test_both_hold_outs_per_passage_and_channel(report):
     held = report.held_out()
     names = [p.name for p in report.dataset.passages]

@@ -111,7 +111,8 @@ def loop(root: Path, workers: int):
         },
     )
     t0 = time.perf_counter()
-    report = run_loop(ds, workers=workers, scenario_overrides=FAST, log=print)
+    # three effects, as tests/vbi/loop/test_lerelva.py: the car loads per passage come third
+    report = run_loop(ds, workers=workers, scenario_overrides=FAST, log=print, max_effects=3)
     wall = time.perf_counter() - t0
     print(f"[loop] verdict: {report.verdict}; effects: {[e.parameters for e in report.effects]}")
     print(

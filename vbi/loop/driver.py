@@ -1049,6 +1049,10 @@ def _rows_by_passage(obj: Objective, ev: Evaluation, passages: list[int]) -> dic
     return out
 
 
+#: least share of a channel's measured power for a band to be named as its worst one
+WORST_BAND_SHARE = 0.01
+
+
 def _remaining(
     residuals: list[PassageResidual],
     speeds: dict[str, float],
@@ -1060,7 +1064,8 @@ def _remaining(
     """What the signature stage sees in the residual: its line families (channels, frequency,
     whether they scale with speed), impulsive channels (``kind = "impulsive"``: kurtosis of
     the residual, or of the record over the model's), and each channel whose error exceeds
-    ``ok`` with its worst band (``kind = "broadband"``)."""
+    ``ok`` with its worst band (``kind = "broadband"``: the largest ``|ratio_db|`` among the
+    bands holding at least :data:`WORST_BAND_SHARE` of the record's power)."""
     errors = _errors(residuals, form, offsets)
     sig: Signatures = compute_signatures(residuals, speeds, radius, form=form)
     out: list[dict[str, Any]] = []
@@ -1095,9 +1100,16 @@ def _remaining(
     for ch, e in errors.items():
         if ch == "all" or e <= ok:
             continue
-        table = pd.concat([r.channels[ch].bands for r in residuals])
+        # the worst band among those holding a share of the record: a band at the low-pass
+        # edge or in the noise, where the model is near zero, has a large ratio and says nothing
+        table = pd.concat(
+            [
+                t.assign(share=t["measured_power"] / max(float(t["measured_power"].sum()), 1e-300))
+                for t in (r.channels[ch].bands for r in residuals)
+            ]
+        )
         ratio = table["ratio_db"].to_numpy(float)
-        finite = np.isfinite(ratio)
+        finite = np.isfinite(ratio) & (table["share"].to_numpy(float) >= WORST_BAND_SHARE)
         band, db = [], float("nan")
         if finite.any():
             worst = table[finite].iloc[int(np.argmax(np.abs(ratio[finite])))]

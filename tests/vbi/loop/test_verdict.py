@@ -76,3 +76,27 @@ def test_structure_counts_only_on_channels_above_the_clean_level():
     # an impulsive channel above the level counts; one within it does not
     assert structure_left([{"kind": "impulsive", "channel": "bridge_az"}], errors, 0.0159)
     assert not structure_left([{"kind": "impulsive", "channel": "body_az"}], errors, 0.0159)
+
+
+def test_the_worst_band_named_is_one_that_holds_a_share_of_the_record():
+    # a 2 Hz response read 1.3 times the model's (power ratio 10 log10 1.69 = 2.28 dB) and a
+    # 60 Hz trace of 1e-3 against the model's 1e-6 (60 dB, but 6e-7 of the record's power): the
+    # worst band named is the 2 Hz one, not the empty one at 60 Hz (the Lerelva report named
+    # the 20 Hz low-pass edge at 54 dB)
+    import pandas as pd
+
+    from vbi.loop.driver import WORST_BAND_SHARE, _remaining
+    from vbi.loop.residual import passage_residual
+
+    t = np.arange(0.0, 20.0, 1 / 200)
+    idx = pd.Index(t, name="time_s")
+    model = np.sin(2 * np.pi * 2 * t) + 1e-6 * np.sin(2 * np.pi * 60 * t)
+    record = 1.3 * np.sin(2 * np.pi * 2 * t) + 1e-3 * np.sin(2 * np.pi * 60 * t)
+    res = passage_residual(
+        pd.DataFrame({"a": record}, index=idx), pd.DataFrame({"m": model}, index=idx), {"a": "m"}
+    )
+    assert WORST_BAND_SHARE == 0.01
+    (broad,) = [u for u in _remaining([res], {"": 10.0}, 0.4, "time", 0.01) if
+                u["kind"] == "broadband"]  # fmt: skip
+    assert broad["band_hz"][0] <= 2.0 < broad["band_hz"][1]
+    assert broad["ratio_db"] == pytest.approx(10 * math.log10(1.69), abs=0.05)

@@ -69,6 +69,9 @@ STABILITY_POLYNOMIALS: dict[str, tuple[float, ...]] = {
     "runge_kutta3": (1.0, 1.0, 1 / 2, 1 / 6),
     "bogacki_shampine3": (1.0, 1.0, 1 / 2, 1 / 6),
     "runge_kutta5": (1.0, 1.0, 1 / 2, 1 / 6, 1 / 24, 1 / 120, 1 / 600),
+    # not a Drake integrator: the explicit part of ``exponential_rk4`` (Krogstad's scheme is
+    # the classical RK4 where its linear part vanishes: the vehicle and its contact springs)
+    "runge_kutta4": (1.0, 1.0, 1 / 2, 1 / 6, 1 / 24),
 }
 
 

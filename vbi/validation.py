@@ -48,6 +48,11 @@ The rules, with ``V`` the speed, ``dt`` the (maximum) time step and ``T`` the du
   and ``2 pi f dt`` and the largest stable step (checked for the analytic simply supported
   spans and modal tables, whose frequencies are known without a build; a library line's
   modes are checked by the run's divergence monitor);
+- ``exponential_rk4`` on a linear vehicle is stable for its explicit contact springs: the
+  wheel on the law's tangent stiffness at its static load against the running surface's
+  modal mass under it (:mod:`vbi.contact.explicit_stability`) keeps RK4's one-step map at
+  most 1 (``omega_c dt <= 2 sqrt(2)`` undamped); a larger step is an error naming the contact,
+  its frequency and the largest stable step;
 - at most :data:`MAX_MODES` bridge modes; the logged table and the model (bridge tables,
   profiles and, for implicit integrators, the dense Jacobian) each below :data:`MAX_BYTES`.
 """
@@ -63,9 +68,11 @@ from pydrake.systems.framework import DiagramBuilder
 
 from bridges.modal_model import ModalModel
 from vbi.config import ScenarioError
+from vbi.contact.explicit_stability import contact_oscillators, surface_mass, wheel_masses
 from vbi.diagram import bridge_columns
 from vbi.exponential import EXPONENTIAL_INTEGRATORS
 from vbi.file_checks import check_profile_csv
+from vbi.frequency.linear_system import static_contact_forces
 from vbi.integrators import ERROR_CONTROLLED, INTEGRATOR_ORDER, step_amplification
 from vbi.run_plan import (
     BridgeExtent,
@@ -611,6 +618,66 @@ def _check_stability(scenario: Scenario, steps: int, model: ModalModel | None) -
     )
 
 
+#: sampling of the contacts' path for the running surface's modal mass [m] (a rail's 4.7 kHz
+#: bending wave is 0.67 m long), and the most points sampled
+PATH_SPACING_M = 0.02
+PATH_POINTS = 10_000
+#: a wheel's static load on a rigid track is its share of the weight: a stiff linear spring
+#: per contact gives it (exactly for a statically determinate vehicle, whatever the law)
+RIGID_CONTACT_N_PER_M = 1e9
+
+
+def _check_contact_stability(
+    scenario: Scenario,
+    prepared: Any,
+    modal: ModalModel | None,
+    offsets: np.ndarray | None,
+    duration: float,
+) -> None:
+    """``exponential_rk4`` takes the contact springs explicitly (RK4): the contact frequency
+    at the static wheel loads against RK4's stability polynomial (see the module rules)."""
+    sim, v = scenario.simulation, scenario.vehicle
+    if sim.integrator != "exponential_rk4" or not isinstance(prepared, LinearVehicleModel):
+        return
+    law = build_contact_law(scenario.contact, prepared)
+    proxy = {"law": "linear", "stiffness_N_per_m": RIGID_CONTACT_N_PER_M}
+    loads = static_contact_forces(prepared, gravity_mps2=sim.gravity_mps2, law=proxy)
+    m_w = wheel_masses(prepared.mass, prepared.contact_map)
+    m_r = math.inf
+    if modal is not None:
+        behind = float(np.max(offsets, initial=0.0)) if offsets is not None else 0.0
+        lo, hi = v.start_m - behind, v.start_m + v.speed_mps * duration
+        n = int(min(PATH_POINTS, max(2, (hi - lo) / PATH_SPACING_M + 1)))
+        m_r = surface_mass(modal.contact_vertical, modal.modal_masses_kg, np.linspace(lo, hi, n))
+    k, omega, zeta = contact_oscillators(law, loads, m_w, m_r)
+    growth = step_amplification("runge_kutta4", omega, zeta, sim.time_step_s)
+    if np.all(growth <= 1.0 + 1e-12):
+        return
+    i = int(np.argmax(growth))
+
+    def ok(dt: float) -> bool:
+        return bool(np.all(step_amplification("runge_kutta4", omega, zeta, dt) <= 1.0 + 1e-12))
+
+    lo_h, hi_h = 0.0, sim.time_step_s  # bisection on the largest stable step
+    for _ in range(60):
+        mid = 0.5 * (lo_h + hi_h)
+        lo_h, hi_h = (mid, hi_h) if ok(mid) else (lo_h, mid)
+    surface = f"{m_r:.4g} kg" if math.isfinite(m_r) else "rigid"
+    digits = 10.0 ** (math.floor(math.log10(lo_h)) - 3)
+    lo_h = math.floor(lo_h / digits) * digits  # 4 digits, rounded down: a step it accepts
+    raise ScenarioError(
+        f"simulation.integrator = 'exponential_rk4' at simulation.time_step_s = "
+        f"{sim.time_step_s:g} s is unstable for the contact {prepared.contact_names[i]!r}: it "
+        f"takes the contact springs explicitly (RK4), and the wheel ({m_w[i]:.4g} kg) on the "
+        f"contact stiffness {k[i]:.4g} N/m at its static load {loads[i]:.4g} N against the "
+        f"running surface's modal mass under it ({surface}) oscillates at "
+        f"{omega[i] / (2 * math.pi):.4g} Hz (omega dt = {omega[i] * sim.time_step_s:.3g}, "
+        f"allowed: at most {omega[i] * lo_h:.3g}, RK4's stability bound). Take "
+        f"simulation.time_step_s <= {lo_h:.4g} s, or simulation.integrator = 'newmark' (its "
+        "contact forces iterated within the step)"
+    )
+
+
 def _check_modes(scenario: Scenario) -> None:
     b = scenario.bridge
     if b.n_modes <= MAX_MODES:
@@ -678,6 +745,7 @@ def check_runnable(scenario: Scenario) -> RunPlan:
         modal = analytic_modal(scenario, needed)
     if fixed:
         _check_stability(scenario, steps, modal)
+        _check_contact_stability(scenario, prepared, modal, offsets[0], duration)
     files = list(bridge.files)
     profile_samples = 0
     if resolved.profile_extent_m is not None:

@@ -66,6 +66,34 @@ def test_newmark_matches_exponential_rk4_and_converges_at_second_order(example):
     np.testing.assert_allclose(order, orders, atol=0.15)
 
 
+#: measured (2026-12-24) on railway_car_seed004, 0.25 s: Drake's runge_kutta3 at 25 us against
+#: itself at 10 us (wheel force, body acceleration, girder deflection, as COLUMNS)
+RK3_ERRORS = [2.70e-5, 4.63e-8, 2.95e-9]
+
+
+@pytest.mark.slow
+def test_newmark_matches_drakes_runge_kutta3_on_the_same_scenario():
+    # ~15 s: issue 23, Newmark against a Drake integrator on the same scenario at a small
+    # step. Drake's RK3 (fixed 25 us; 10 us: its error measured) on the fused Diagram, Newmark
+    # at 50 us on the same model: their difference is Newmark's own (the MEASURED one above
+    # against exponential_rk4: 8.55e-3, 1.45e-5, 4.82e-7), RK3's a thousand times smaller
+    base = load_scenario(EXAMPLES / "railway_car_seed004.toml").replace(
+        **{"simulation.duration_s": 0.25}
+    )
+
+    def run(integrator, dt):
+        sc = base.replace(**{"simulation.integrator": integrator, "simulation.time_step_s": dt})
+        return simulate(scenario=sc).data
+
+    drake = run("runge_kutta3", 2.5e-5)
+    newmark = _errors(run("newmark", 5e-5), drake)
+    assert np.all(newmark < 3.0 * np.array(MEASURED["railway_car_seed004"][0])), newmark
+    # and the package's exponential RK4 at 25 us is Drake's RK3 (measured 1.8e-6, 3.2e-9,
+    # 2.1e-10 against RK3 at 10 us: RK3's error at 25 us dominates)
+    exp = _errors(run("exponential_rk4", 2.5e-5), drake)
+    assert np.all(exp < 3.0 * np.array(RK3_ERRORS)), exp
+
+
 @pytest.mark.parametrize(
     "changes, match",
     [

@@ -113,6 +113,10 @@ INTEGRATOR_KEY = "simulation.integrator"
 DEFAULT_INTEGRATOR = "newmark"
 #: a case's group: the time steps of one group form one curve (one stability reference)
 GROUP = ["integrator", "irregularity", "speed_kmh"]
+#: the stability reference of a group without its own 1/1000 m case: this integrator's at
+#: 1/1000 m on the same irregularity and speed (it takes the track's modes exactly: its rail
+#: peak at 2.4e-4 s is 3.5 % from its 1/1000 m run's)
+FALLBACK_REFERENCE = "exponential_rk4"
 
 
 def _columns(series: pd.DataFrame, prefix: str, kind: str) -> list[np.ndarray]:
@@ -160,7 +164,8 @@ def step_table(out_dir: str | Path) -> pd.DataFrame:
     """One row per finished case and component: integrator, irregularity
     (:func:`irregularity_label`), speed [km/h], time step [s], displacement step [m], peak
     acceleration [m/s^2], accuracy and stability deviations [-] (the stability against the
-    1/1000 m case of the same integrator, irregularity and speed; NaN without one)."""
+    1/1000 m case of the same integrator, irregularity and speed, else the
+    :data:`FALLBACK_REFERENCE`'s; NaN without one) and the stability reference's integrator."""
     table = load_table(out_dir, warn=False)
     done = table[table.status == "done"]
     rows = []
@@ -179,13 +184,20 @@ def step_table(out_dir: str | Path) -> pd.DataFrame:
     if steps.empty:
         raise ValueError(f"{out_dir}: no finished case to evaluate")
     stab = np.full(len(steps), math.nan)
-    for _, part in steps.groupby([*GROUP, "component"]):
-        dx = part.displacement_step_m.to_numpy()
-        ref = int(np.argmin(np.abs(np.log(dx / STABILITY_DISPLACEMENT_STEP_M))))
-        if abs(math.log(dx[ref] / STABILITY_DISPLACEMENT_STEP_M)) < 1e-6:
-            peaks = part.peak_mps2.to_numpy()
-            stab[part.index] = stability_deviation(peaks, peaks[ref])
+    source = np.full(len(steps), "", dtype=object)
+    at_ref = np.abs(np.log(steps.displacement_step_m / STABILITY_DISPLACEMENT_STEP_M)) < 1e-6
+    for (_, irr, speed, comp), part in steps.groupby([*GROUP, "component"]):
+        ref = part[at_ref[part.index]]
+        if ref.empty:  # none of its own (radau3's costs 25 000 steps): the exponential RK4's
+            same = (steps.irregularity == irr) & (steps.speed_kmh == speed)
+            ref = steps[at_ref & same & (steps.component == comp)
+                        & (steps.integrator == FALLBACK_REFERENCE)]  # fmt: skip
+        if not ref.empty:
+            stab[part.index] = stability_deviation(part.peak_mps2.to_numpy(),
+                                                   float(ref.peak_mps2.iloc[0]))  # fmt: skip
+            source[part.index] = ref.integrator.iloc[0]
     steps["stability_deviation"] = stab
+    steps["stability_reference"] = source
     return steps.sort_values([*GROUP, "component", "time_step_s"]).reset_index(drop=True)
 
 

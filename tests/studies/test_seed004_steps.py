@@ -248,9 +248,11 @@ TRAIN_STUDY = ROOT / "studies" / "seed004_steps_train.toml"
 
 
 def test_train_study_file_holds_its_groups_at_table_3s_steps():
-    # not slow (the file read, not its 56 cases checked): every group of
+    # not slow (the file read, not its 60 cases checked): every group of
     # studies/seed004_steps_train.toml (integrator, speed, irregularity) holds Table 3's
-    # dx = 1/5 ... 1/1000 m at t = dx / v, each logged (output rate 1 / t)
+    # dx = 1/5 ... 1/1000 m at t = dx / v, each logged (output rate 1 / t); radau3 the four
+    # of 1/20 to 1/200 m (its cost: 1.6 s per step at 6e-4 s, a Jacobian of the 1720 states
+    # nearly every step, 7.8 s at 2.4e-3 s; 0.07-0.2 s at 2.4e-4 s)
     import tomllib
 
     p = tomllib.loads(TRAIN_STUDY.read_text(encoding="utf-8"))["parameters"]
@@ -265,24 +267,31 @@ def test_train_study_file_holds_its_groups_at_table_3s_steps():
         [("newmark", v, "none") for v in (200.0, 300.0, 400.0)]
         + [("newmark", 300.0, "sato_short_wave"), ("newmark", 300.0, "german_low_interference")]
         + [("exponential_rk4", 300.0, "none"), ("runge_kutta3", 300.0, "none")]
+        + [("radau3", 300.0, "none")]
     )
-    for dx in groups.values():
-        np.testing.assert_allclose(sorted(dx, reverse=True), table3, rtol=1e-12)
+    for group, dx in groups.items():
+        want = table3[2:6] if group[0] == "radau3" else table3
+        np.testing.assert_allclose(sorted(dx, reverse=True), want, rtol=1e-12)
 
 
 @pytest.mark.slow
-def test_train_study_refuses_rk3_where_the_track_modes_leave_its_region():
-    # ~40 s under load (56 cases checked): Drake's RK3 is refused before any run at the steps
+def test_train_study_refuses_rk3_and_the_exponential_beyond_their_bounds():
+    # ~40 s under load (60 cases checked): Drake's RK3 is refused before any run at the steps
     # whose 2 pi f h puts a track mode outside its stability region (the package's check:
-    # at most 2.64e-5 s with 840 modes to 4.3 kHz), every other case is valid
+    # at most 2.64e-5 s with 840 modes to 4.3 kHz), the exponential RK4 beyond its explicit
+    # Hertz contact's bound (3.60e-4 s: the wheelset on 1.18e9 N/m against the rail's 19.6 kg
+    # of modal mass, 1249 Hz; tests/vbi/test_contact_stability.py), every other case is valid
     from studies.sweep_cases import resolve_cases
 
     for c in resolve_cases(load_study(TRAIN_STUDY)):
-        h = c.values["simulation.time_step_s"]
-        refused = c.values["simulation.integrator"] == "runge_kutta3" and h > 2.64e-5
-        assert bool(c.invalid) == refused, (c.values, c.invalid)
-        if refused:
+        h, integ = c.values["simulation.time_step_s"], c.values["simulation.integrator"]
+        rk3 = integ == "runge_kutta3" and h > 2.64e-5
+        contact = integ == "exponential_rk4" and h > 3.6e-4
+        assert bool(c.invalid) == (rk3 or contact), (c.values, c.invalid)
+        if rk3:
             assert "is unstable for bridge mode" in c.invalid
+        if contact:
+            assert "is unstable for the contact 'car1_wheelset1'" in c.invalid
 
 
 def test_a_folder_that_is_no_study_is_named(tmp_path, capsys):

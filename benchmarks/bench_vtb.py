@@ -22,10 +22,10 @@ The ``train`` case runs, beside the baseline, each integrator at the step its ti
 study on the train recommends (issue 23 item 7, ``studies/seed004_steps_train.toml``): the
 largest of Table 3's steps that keeps every component within 20 % in both of seed 004's
 deviations at 300 km/h on the smooth rail (:data:`TRAIN_STEPS`, measured; ``--study DIR``
-reads them from a finished study folder instead), and ``radau3`` (not in the study: 0.12 s
-per step at 0.12 ms on the train's 1720 states) at 0.12 ms; the baseline is
-``exponential_rk4`` at 0.12 ms, the reference ``exponential_rk4`` at 6 us (checked against
-3 us), all logged every 0.48 ms (:data:`TRAIN_PERIOD_S`).
+reads them from a finished study folder instead; ``radau3``'s from its four steps, 1/20 to
+1/200 m, the only ones the study runs for it); the baseline is ``exponential_rk4`` at 0.12
+ms, the reference ``exponential_rk4`` at 6 us (checked against 3 us), all logged every 0.48
+ms (:data:`TRAIN_PERIOD_S`).
 
 Each row: states, microseconds per derivative (Drake: the fused Diagram's
 ``CalcTimeDerivatives`` at a new time each call; the exponential and Newmark routes: wall time
@@ -70,8 +70,15 @@ ROUTES = (  # (integrator, step [s])
 )
 #: integrator -> the step [s] the train's study recommends (see the module docstring):
 #: measured with studies/seed004_steps_train.toml (Newmark limited by the rail's accuracy,
-#: RK3 by its stability check, the exponential RK4 by the rail's stability deviation)
-TRAIN_STEPS = {"newmark": 1.2e-4, "exponential_rk4": 2.4e-4, "runge_kutta3": 2.4e-5}
+#: RK3 by its stability check, the exponential RK4 by the rail's stability deviation and its
+#: contact check (at most 3.6e-4 s), radau3 by the rail's and the wheelset's accuracy: 20.5 and
+#: 23.5 % at 6e-4 s)
+TRAIN_STEPS = {
+    "newmark": 1.2e-4,
+    "exponential_rk4": 2.4e-4,
+    "runge_kutta3": 2.4e-5,
+    "radau3": 2.4e-4,
+}
 #: the train's output period [s]: a whole number of every train route's steps (Table 3's
 #: 2.4e-4, 1.2e-4, 2.4e-5 s and the 6 and 3 us references), so that no step is shortened
 TRAIN_PERIOD_S = 4.8e-4
@@ -118,12 +125,12 @@ def recommended_steps(study_dir: str | None) -> dict[str, float]:
 
 def routes(case: str, study_dir: str | None) -> list[tuple[str, float]]:
     """(integrator, step [s]) of the case: :data:`ROUTES` for the car; for the train the
-    baseline, each integrator at its recommended step and ``radau3`` at 0.12 ms."""
+    baseline and each integrator at its recommended step."""
     if case == "car":
         return list(ROUTES)
     steps = recommended_steps(study_dir)
     base = ("exponential_rk4", 1.2e-4)  # the car's baseline step shortened to divide the period
-    return [base, *((k, h) for k, h in steps.items() if h > 0.0), ("radau3", 1.2e-4)]
+    return [base, *((k, h) for k, h in steps.items() if h > 0.0)]
 
 
 def drake_us(sc, n_calls: int = 200) -> float:

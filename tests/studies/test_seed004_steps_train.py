@@ -1,8 +1,8 @@
 """Seed 004's time-step study on its four-car train (studies/seed004_steps_train.toml) on a
 shortened run: Newmark at 300 km/h on the smooth rail, 0.15 s from the train's front at 40 m
 (cars 2 and 3 over the mid-span sensors at 16 m), four of Table 3's displacement steps and
-the 1/1000 m reference, and the exponential RK4 at 1/50 m; the components taken over the
-four cars."""
+the 1/1000 m reference, and the exponential RK4 and Drake's radau3 at 1/50 m; the components
+taken over the four cars."""
 
 import tomllib
 from pathlib import Path
@@ -17,22 +17,25 @@ ROOT = Path(__file__).resolve().parents[2]
 SPEED_KMH = 300.0
 #: seed 004 Table 3 displacement steps [m] kept here (1/1000 m: the stability reference)
 DX_M = (1 / 5, 1 / 20, 1 / 50, 1 / 100, 1 / 1000)
-#: the exponential RK4's step here: 1/50 m (2.4e-4 s), its largest stable step in the full study
+#: the exponential RK4's and radau3's step here: 1/50 m (2.4e-4 s), their largest step within
+#: 20 % for the rail in the full study
 EXP_DX_M = 1 / 50
+#: the other integrators of the fixture, each at EXP_DX_M
+OTHERS = ("exponential_rk4", "radau3")
 
 
 @pytest.fixture(scope="module")
 def steps(tmp_path_factory):
-    # ~40 s on a loaded machine (the 1/1000 m case: 12 500 Newmark steps on 840 modes and
-    # 16 wheels)
+    # ~100 s on a loaded machine (the 1/1000 m case: 12 500 Newmark steps on 840 modes and
+    # 16 wheels, ~40 s; radau3's 625 steps ~60 s)
     path = ROOT / "studies" / "seed004_steps_train.toml"
     data = tomllib.loads(path.read_text(encoding="utf-8"))
     data["set"]["simulation.duration_s"] = 0.15
-    h = [dx / (SPEED_KMH / 3.6) for dx in (*DX_M, EXP_DX_M)]
+    h = [dx / (SPEED_KMH / 3.6) for dx in (*DX_M, *[EXP_DX_M] * len(OTHERS))]
     n = len(h)
     data["parameters"] = {
         "simulation.time_step_s": h,
-        "simulation.integrator": ["newmark"] * len(DX_M) + ["exponential_rk4"],
+        "simulation.integrator": ["newmark"] * len(DX_M) + list(OTHERS),
         "vehicle.speed_kmh": [SPEED_KMH] * n,
         "simulation.output_rate_hz": [1.0 / x for x in h],
         "irregularity.scale": [0.0] * n,
@@ -57,7 +60,7 @@ def _newmark(steps):
 def test_train_components_are_taken_over_its_four_cars(steps):
     # one row per case and component: the six components of seed 004, all cars in each
     assert sorted(steps.component.unique()) == sorted(COMPONENTS)
-    assert len(steps) == (len(DX_M) + 1) * len(COMPONENTS)
+    assert len(steps) == (len(DX_M) + len(OTHERS)) * len(COMPONENTS)
 
 
 @pytest.mark.slow
@@ -120,3 +123,21 @@ def test_exponential_rk4_keeps_the_rail_peak_at_a_step_where_newmark_loses_it(st
     newmark = _row(steps, "rail", EXP_DX_M).peak_mps2 / ref - 1.0
     # measured -2.8 % (exponential RK4) against +29.8 % (Newmark; +18 % at 1.2e-4 s)
     assert abs(exp) < 0.2 * abs(newmark), (exp, newmark)
+
+
+@pytest.mark.slow
+def test_radau3_keeps_every_component_within_20_percent_at_twice_newmarks_rail_step(steps):
+    # issue 23 item 7, Drake's radau3 (fixed steps; L-stable: it damps what it cannot
+    # resolve) at 1/50 m (2.4e-4 s), the largest step the full study finds within 20 % for
+    # its rail and wheelset (0.3 s: rail 9.6 % accuracy, -0.3 % against the exponential RK4's
+    # 1/1000 m peak; wheelset 11.4 %, -6.5 %; at 6e-4 s rail 20.5 %, -40 %, wheelset 23.5 %,
+    # -19.6 %): every component within 20 % in both deviations (the stability one against
+    # the 1/1000 m Newmark run here), where Newmark at this step loses its rail peak (+29.8 %)
+    for comp in COMPONENTS:
+        row = _row(steps, comp, EXP_DX_M, "radau3")
+        ref = _row(steps, comp, 1 / 1000).peak_mps2
+        stability = row.peak_mps2 / ref - 1.0
+        assert abs(row.accuracy_deviation) < 0.2 and abs(stability) < 0.2, (
+            comp, row.accuracy_deviation, stability)  # fmt: skip
+    newmark = _row(steps, "rail", EXP_DX_M).peak_mps2 / _row(steps, "rail", 1 / 1000).peak_mps2
+    assert newmark - 1.0 > 0.2, newmark

@@ -95,7 +95,7 @@ def _wheel_peak(result) -> float:
 
 @pytest.mark.slow
 def test_train_runs_at_the_contact_bound_and_diverges_beyond_it(monkeypatch):
-    # ~40 s: seed 004's four-car train on the slab track (studies/seed004_steps_train.toml's
+    # ~10 s: seed 004's four-car train on the slab track (studies/seed004_steps_train.toml's
     # set, smooth rail, 300 km/h), the exponential RK4 at the bound the check names, at
     # Table 3's 2.4e-4 s (1/50 m) and, the check bypassed, at 6e-4 s (1/20 m)
     import vbi.validation

@@ -103,10 +103,15 @@ def test_newmark_is_for_linear_vehicles_only():
         simulate(scenario=sc)
 
 
-def test_divergence_of_the_explicit_part_names_time_and_quantity():
+def test_divergence_of_the_explicit_part_names_time_and_quantity(monkeypatch):
     # a 1e12 N/m tyre under a 500 kg wheel: omega = 4.5e4 rad/s, 45 rad per 1 ms step, far
     # outside the explicit part's stability region (|h omega| < 2.8); bilateral, so that
-    # lift-off does not bound the growth
+    # lift-off does not bound the growth. The validation pass refuses it (the contact check,
+    # tests/vbi/test_contact_stability.py); bypassed here, the run's divergence monitor
+    # (what catches a growth the check does not foresee) names the time and the quantity
+    import vbi.validation
+    from vbi.config import ScenarioError
+
     sc = scenario_from_dict(
         {
             "simulation": {"integrator": "exponential_rk4", "time_step_s": 1e-3},
@@ -119,6 +124,9 @@ def test_divergence_of_the_explicit_part_names_time_and_quantity():
             },
         }
     )
+    with pytest.raises(ScenarioError, match="is unstable for the contact 'wheel'"):
+        simulate(scenario=sc)
+    monkeypatch.setattr(vbi.validation, "_check_contact_stability", lambda *a, **k: None)
     with pytest.raises(SimulationDiverged) as info:
         simulate(scenario=sc)
     assert 0.0 < info.value.time_s < 0.1

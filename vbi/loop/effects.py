@@ -18,6 +18,7 @@ irregularity_level         irregularity.scale                              ratio
 suspension_change          vehicle.parameters.stiffness/damping_factor     (ranked by the fit)
 bridge_properties          bridge.stiffness_factor, mass_factor, zeta      (factors: 5 starts)
 vehicle_mass               vehicle.parameters.body_mass_factor             (ranked by the fit)
+                           (every car; and per car of a train: cars[k])
 axle_loads                 vehicle.loads_N (moving forces), per passage    (ranked by the fit)
                            or vehicle.group_load_factors per group
 supports                   bridge.kind = span_line: support_fixity,        (fixity: 3 starts)
@@ -213,6 +214,24 @@ def _merge_parameters(scenario: Scenario, extra: dict[str, Any]) -> dict[str, An
     return {"vehicle.parameters": {**scenario.vehicle.parameters, **extra}}
 
 
+def _body_masses(scenario: Scenario, factor: float, car: int | None = None) -> dict[str, Any]:
+    """``body_mass_factor`` times ``factor`` on every car (``car`` None) or on car ``car``
+    (0-based) of a train: a car's own declared factor is multiplied, not replaced; a car
+    without one has the kind's (``vehicle.parameters.body_mass_factor``, default 1)."""
+    params = scenario.vehicle.parameters
+    common = float(params.get("body_mass_factor", 1.0))
+    cars = [dict(c) for c in params.get("cars") or ()]
+    if car is None:
+        for c in cars:
+            if "body_mass_factor" in c:
+                c["body_mass_factor"] = float(c["body_mass_factor"]) * factor
+        extra: dict[str, Any] = {"body_mass_factor": common * factor}
+    else:
+        cars[car]["body_mass_factor"] = float(cars[car].get("body_mass_factor", common)) * factor
+        extra = {}
+    return _merge_parameters(scenario, {**extra, **({"cars": cars} if cars else {})})
+
+
 def candidates(
     scenario: Scenario,
     dataset: Dataset,
@@ -287,9 +306,20 @@ def candidates(
                 "vehicle_mass",
                 "body",
                 (Parameter("factor", 0.3, 3.0, 1.0, null=1.0, starts=FREQUENCY_STARTS),),
-                lambda v, sc: _merge_parameters(sc, {"body_mass_factor": v["factor"]}),
+                lambda v, sc: _body_masses(sc, v["factor"]),
             )
         )
+        # a train (vehicle.parameters.cars): each car's body mass on its own (passengers)
+        n_cars = len(scenario.vehicle.parameters.get("cars") or ())
+        for k in range(n_cars if n_cars > 1 else 0):
+            out.append(
+                Candidate(
+                    "vehicle_mass",
+                    f"car{k + 1}",
+                    (Parameter("factor", 0.3, 3.0, 1.0, null=1.0, starts=FREQUENCY_STARTS),),
+                    lambda v, sc, k=k: _body_masses(sc, v["factor"], car=k),
+                )
+            )
     if scenario.vehicle.kind == "moving_force" and scenario.vehicle.loads_N:
         out.append(
             Candidate(

@@ -164,9 +164,10 @@ def test_both_hold_outs_per_passage_and_channel(report):
     "each passage leave 0.346, 0.346 and 0.275 of its declared sum of e_c^2 (train3, train4, "
     "train6; 0.25 is the target). A separate model of the whole beam family "
     "(test_lerelva_beam_bound.py: also cross-beam springs and the approach span's continuity) "
-    "reaches 0.297, 0.327 and 0.254: no beam halves it. The three gauges weigh the train at "
-    "2.9-3.4 times its declared loads while the fitted loads are 1.26-1.46 times: the mid-panel "
-    "gauge does not see the beam's bending as the outer two do",
+    "reaches 0.297, 0.327 and 0.254: no beam halves it; only s1 reading 1.33-1.35 times its "
+    "bending would (0.15-0.20), a gain beyond a foil gauge's calibration. The three gauges "
+    "weigh the train at 2.9-3.4 times its declared loads while the fitted loads are 1.26-1.46 "
+    "times: the mid-panel gauge does not see the beam's bending as the outer two do",
 )
 def test_the_error_on_left_out_passages_is_halved(report):
     subsets = report.held_out()["effects"][-1]["without_each_passage"]

@@ -20,11 +20,12 @@ time form). The shared parameters are fitted to two passages, and the third is s
 only its own shift and car loads fitted: leave one passage out, as the loop's hold-out.
 
 Measured (2026-12-24, the best of three starts): the family leaves 0.25-0.33 of each left-out
-passage's declared sum of e_c^2 (the target is 0.25); fitted to all three passages, e_all
-0.187-0.197 per passage against the declared 0.32-0.38, the mid-panel gauge s1 the worst at
-0.21-0.25 relative RMS. The same combination of the
-three records that beam bending fixes (``s1 - (s2 + s3) / 2``, whose time integral weighs the
-train whatever the supports and the spread: vbi.loop.character) is 2.9-3.4 times the model's.
+passage's declared sum of e_c^2 (the target is 0.25), and 0.15-0.20 only if s1 reads 1.33-1.35
+times what the beam's bending gives it; fitted to all three passages, e_all 0.187-0.197 per
+passage against the declared 0.32-0.38, the mid-panel gauge s1 the worst at 0.21-0.25 relative
+RMS. The same combination of the three records that beam bending fixes (``s1 - (s2 + s3) / 2``,
+whose time integral weighs the train whatever the supports and the spread: vbi.loop.character)
+is 2.9-3.4 times the model's.
 """
 
 from __future__ import annotations
@@ -166,10 +167,11 @@ SHARED = {"c0": (0.0, 0.0, 0.999), "c": (0.32, 0.0, 0.999), "kv": (8.3, 6.0, 11.
           "ls": (0.9, 0.0, 3.0)}  # fmt: skip
 
 
-def fit(records, passages, shared=None, start=None):
+def fit(records, passages, shared=None, start=None, gain=False):
     """Least squares over the shared parameters (unless given) and each passage's shift and
-    car load factors; returns (shared, per passage)."""
-    names = list(SHARED)
+    car load factors; returns (shared, per passage). ``gain``: s1's reading times a shared
+    factor ``g1`` (the last shared parameter), a gauge that reads ``g1`` times its bending."""
+    names = list(SHARED) + (["g1"] if gain else [])
     n = 0 if shared is not None else len(names)
     s0 = start or {k: v[0] for k, v in SHARED.items()}
     cache = {}
@@ -178,7 +180,8 @@ def fit(records, passages, shared=None, start=None):
         key = tuple(np.round(th, 9))
         if key not in cache:
             d = dict(zip(names, th, strict=True))
-            cache[key] = spread(influence_lines(d["c0"], d["c"], d["kv"]), d["ls"])
+            lines = spread(influence_lines(d["c0"], d["c"], d["kv"]), d["ls"])
+            cache[key] = lines * np.array([[d.get("g1", 1.0)], [1.0], [1.0]])
         return cache[key]
 
     def residual(q):
@@ -192,19 +195,29 @@ def fit(records, passages, shared=None, start=None):
             out.append(((m - rec) / np.sqrt(np.mean(rec**2, axis=0))).ravel() / np.sqrt(t.size))
         return np.concatenate(out)
 
-    q0 = ([s0[k] for k in names] if n else []) + [0.0, 1.0, 1.0] * len(passages)
-    lo = ([SHARED[k][1] for k in names] if n else []) + [-0.05, 0.5, 0.5] * len(passages)
-    hi = ([SHARED[k][2] for k in names] if n else []) + [0.05, 2.0, 2.0] * len(passages)
+    box = {**SHARED, "g1": (1.0, 0.5, 2.0)}
+    q0 = ([s0.get(k, box[k][0]) for k in names] if n else []) + [0.0, 1.0, 1.0] * len(passages)
+    lo = ([box[k][1] for k in names] if n else []) + [-0.05, 0.5, 0.5] * len(passages)
+    hi = ([box[k][2] for k in names] if n else []) + [0.05, 2.0, 2.0] * len(passages)
     q = least_squares(residual, q0, bounds=(lo, hi), diff_step=1e-3).x
     th = q[:n] if shared is None else np.asarray(shared)
     return th, [q[n + 3 * i : n + 3 * i + 3] for i in range(len(passages))]
 
 
-def test_no_beam_of_the_declared_family_halves_the_error_on_a_left_out_passage():
+def lines_for(shared, gain: bool = False) -> np.ndarray:
+    """The gauges' lines of the fitted shared parameters (``fit``'s order)."""
+    d = dict(zip([*SHARED, *(["g1"] if gain else [])], shared, strict=True))
+    lines = spread(influence_lines(d["c0"], d["c"], d["kv"]), d["ls"])
+    return lines * np.array([[d.get("g1", 1.0)], [1.0], [1.0]])
+
+
+def left_out_ratios(gain: bool = False):
+    """Per passage: its sum of e_c^2 with the shared parameters fitted on the other two (the
+    best of three starts) over the declared model's (its shift fitted); and those fits."""
     records = _records()
     declared_lines = influence_lines(0.0, 0.0, None)
     starts = ({}, {"c": 0.13, "ls": 0.9}, {"c": 0.6, "ls": 0.5, "kv": 9.0})
-    ratios = {}
+    ratios, fits = {}, {}
     for k, held in enumerate(PASSAGES):
         t, rec = records[held[0]]
         # the declared model: six simply supported panels (no continuity, rigid cross-beams,
@@ -225,15 +238,20 @@ def test_no_beam_of_the_declared_family_halves_the_error_on_a_left_out_passage()
         declared = errors(strains(held, t, declared_lines, best.x[0], 1.0, 1.0), rec).sum()
         training = [p for j, p in enumerate(PASSAGES) if j != k]
         after = np.inf
-        for s in starts:
+        for s in starts if not gain else starts[1:2]:
             start = {key: v[0] for key, v in SHARED.items()} | s
-            shared, _ = fit(records, training, start=start)
-            d = dict(zip(SHARED, shared, strict=True))
-            lines = spread(influence_lines(d["c0"], d["c"], d["kv"]), d["ls"])
-            _, (q,) = fit(records, [held], shared=shared)
-            after = min(after, errors(strains(held, t, lines, *q), rec).sum())
+            shared, _ = fit(records, training, start=start, gain=gain)
+            _, (q,) = fit(records, [held], shared=shared, gain=gain)
+            e = errors(strains(held, t, lines_for(shared, gain), *q), rec).sum()
+            if e < after:
+                after, fits[held[0]] = e, shared
         ratios[held[0]] = after / declared
     print("left-out sum e_c^2 over the declared:", {k: round(v, 3) for k, v in ratios.items()})
+    return ratios, fits
+
+
+def test_no_beam_of_the_declared_family_halves_the_error_on_a_left_out_passage():
+    ratios, _ = left_out_ratios()
     # measured 0.297, 0.327, 0.254 (train3, train4, train6; 82 s): the issue's target, half
     # the error, is 0.25 of the sum of e_c^2: the family nearly reaches it on train6 only.
     # Fitted to all three passages, the three starts end at continuity 0.30-0.53, cross-beam
@@ -241,3 +259,18 @@ def test_no_beam_of_the_declared_family_halves_the_error_on_a_left_out_passage()
     # (e_all 0.187-0.225 per passage): local optima of a shallow valley
     assert min(ratios.values()) > 0.2, ratios
     assert sum(ratios.values()) / len(ratios) > 0.25, ratios
+
+
+def test_the_family_halves_it_only_if_the_mid_panel_gauge_reads_a_third_high():
+    # the same with s1's reading times a shared g1: fitted without each passage g1 is 1.353,
+    # 1.351, 1.334 and every left-out passage keeps 0.15-0.20 of its declared sum of e_c^2
+    # (measured 0.191, 0.197, 0.146 for train3, train4, train6; 8 s; the loop's own model at
+    # its fit without the gain: 0.346, 0.346, 0.275): beyond a bonded foil gauge's calibration
+    # (5 %) unless s1's gauge factor or bridge completion differ from the others' (the README:
+    # not recorded). Stable over the subsets, such a gain would carry over to another train:
+    # the held-back passages decide
+    ratios, fits = left_out_ratios(gain=True)
+    assert max(ratios.values()) < 0.25, ratios
+    gains = [f[-1] for f in fits.values()]
+    print("g1 fitted without each passage:", [round(float(g), 3) for g in gains])
+    assert all(1.25 < g < 1.45 for g in gains), gains

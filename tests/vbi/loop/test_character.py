@@ -92,7 +92,9 @@ def test_the_gauges_weigh_the_train_whatever_the_supports_and_the_load_spread():
         m = [_simply_supported_moment(x, positions) * weight for x in GAUGES]
         on = (positions >= 0.0) & (positions <= L)
         mb = restraint * np.sum(np.where(on, np.sin(np.pi * positions / L), 0.0) * P, axis=1)
-        return np.column_stack([-z * (mi + mb * x / L) / ei for mi, x in zip(m, GAUGES)])
+        return np.column_stack(
+            [-z * (mi + mb * x / L) / ei for mi, x in zip(m, GAUGES, strict=True)]
+        )
 
     closed = -z / ei * (2.085 - 1.085) * (3.085 - 2.085) / 2 * P.sum() / v
     point = bending_check(strains(pos), GAUGES, pos, dt_s=dt)["weighing_area"]

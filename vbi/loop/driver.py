@@ -65,7 +65,7 @@ from vbi.loop.holdout import effect_holdout, shift_holdout
 from vbi.loop.passages import Job, PassageSimulator
 from vbi.loop.residual import PassageResidual, combined_error
 from vbi.loop.signatures import Signatures, compute_signatures
-from vbi.loop.whittle import SMOOTH_BINS, level_resolution
+from vbi.loop.whittle import SMOOTH_BINS, level_resolution, with_level
 from vbi.overrides import apply_overrides
 from vbi.scenario import Scenario, load_scenario
 from vbi.systems.linear_vehicle import LinearVehicleModel
@@ -224,11 +224,6 @@ EXPECTED_SPECTRUM = {
 
 def _speeds(ds: Dataset, sim: PassageSimulator) -> dict[str, float]:
     return {p.name: sim.scenario_for(Job(i)).vehicle.speed_mps for i, p in enumerate(ds.passages)}
-
-
-#: the chance threshold in units of one candidate's chance improvement: ``chi^2_1``'s 99 %
-#: quantile (the largest of about ten candidates' on a clean draw), times the margin
-CHANCE_CHI2 = 6.63
 
 
 def _wheel_radius(scenario: Scenario) -> float:
@@ -520,7 +515,7 @@ def run_loop(
         offsets: dict[str, float] | None = None
         clean_before = math.nan
         radius = _wheel_radius(scenario)
-        resolution = None
+        resolution, gate, level_chance = None, 0.0, 0.0
         for round_ in range(max_effects + 1):
             cal = _Calibration(obj, current, rng, calibration_draws)
             clean_e2 = cal.clean_errors()
@@ -536,15 +531,12 @@ def run_loop(
                         r.passage: _errors([r], form, offsets) for r in base.residuals
                     }
             if round_ == 0 and form == "whittle":
-                z = math.sqrt(margin * CHANCE_CHI2)
-                # the clean draws' e_all^2 is about 0 in mean (offsets): a change must raise it
-                # past the quantile before the loop screens
+                # the gates a level change must pass: its e_all^2 past the clean draws'
+                # quantile (their mean is 0: the offsets), and its gain past the chance
+                # threshold, here the level direction's own (margin x its largest chance gain)
                 gate = float(np.quantile(clean_e2, clean_quantile))
-                resolution = level_resolution(base.residuals, z, gate)
-                note(
-                    f"whittle form: power level resolved to {resolution[0]:.3g} dB (sd); "
-                    f"smallest level change the loop claims {resolution[1]:.3g} dB"
-                )
+                level_chance = margin * float(np.max(cal.chance([level_direction(obj, base)])))
+                resolution = _stated_resolution(obj, base, gate, level_chance, note)
             e_now = _errors(current.residuals, form, offsets)["all"]
             note(
                 f"clean-data level ({100 * clean_quantile:g} % of {clean_e2.size} clean draws): "
@@ -586,6 +578,9 @@ def run_loop(
                 if not screened:
                     break
                 threshold = margin * float(np.max(chance)) if chance.size else 0.0
+                if round_ == 0 and form == "whittle" and threshold > level_chance:
+                    # the screened candidates set a higher threshold: the claim follows it
+                    resolution = _stated_resolution(obj, current, gate, threshold, note)
                 screened.sort(key=lambda s: -s[0])
                 for k, (_score, _frac, c, x1, _, done_) in enumerate(screened):
                     if done_ or fitted >= max_candidates:
@@ -684,6 +679,29 @@ def run_loop(
         )
     finally:
         sim.close()
+
+
+def level_direction(obj: Objective, ev: Evaluation, h: float = 1e-4) -> np.ndarray:
+    """``d r / d delta`` (a column) of :meth:`vbi.loop.fit.Objective.vector` for a change of
+    the model's signal power level by ``delta`` nepers (:func:`vbi.loop.whittle.with_level`,
+    central differences, no simulation): the level candidate's direction, on the rows of the
+    calibration's clean vectors."""
+    up = obj.vector(with_level(ev.residuals, h))
+    down = obj.vector(with_level(ev.residuals, -h))
+    return ((up - down) / (2.0 * h))[:, None]
+
+
+def _stated_resolution(
+    obj: Objective, ev: Evaluation, gate: float, threshold: float, note: Callable[[str], None]
+) -> tuple[float, float]:
+    """:func:`vbi.loop.whittle.level_resolution` from the calibration's gates, noted."""
+    res = level_resolution(ev.residuals, gate, threshold, len(obj.channels))
+    note(
+        f"whittle form: power level resolved to {res[0]:.3g} dB (sd); smallest level change "
+        f"the loop claims {res[1]:.3g} dB (clean-data gate {gate:.3g} of e_all^2, chance "
+        f"threshold {threshold:.3g} of |r|^2)"
+    )
+    return res
 
 
 #: the share of the residual a signature-backed candidate must explain to end the screening

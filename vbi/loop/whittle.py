@@ -49,7 +49,10 @@ the record alone, so that every model of a fit is judged on the same ordinates.
 has Fisher information ``nu / (nu + 4) sum_k w_k^2`` with ``w_k = S_model,k / S_k`` (the
 information of the log-scale of ``F(2, nu)``; 1 per exponential ordinate): ``sd(delta) =
 sqrt((nu + 4) / (nu M_eff))``, ``M_eff = sum w^2`` over every channel and passage
-(:func:`level_resolution`).
+(:func:`level_resolution`). What the loop *claims* is coarser: a change must pass its gates,
+raise ``e_all^2`` past the clean-data quantile and give a fit's gain past the chance threshold;
+the expected rise per ordinate is closed form (:func:`expected_deviance_rise`), so the stated
+claimable change is the one whose rise meets the larger gate (:func:`level_resolution`).
 
 References
 ----------
@@ -62,7 +65,7 @@ Nelder, J.A. (1989) Generalized Linear Models, 2nd ed., sec. 2.4 (deviance resid
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from functools import lru_cache
 
@@ -88,12 +91,14 @@ __all__ = [
     "deviance",
     "deviance_residuals",
     "ensemble_dof",
+    "expected_deviance_rise",
     "expected_spectrum",
     "level_error_sq",
     "level_resolution",
     "tapered_periodogram",
     "whittle_residual",
     "whittle_terms",
+    "with_level",
 ]
 
 #: ``E[2 (E - 1 - log E)]`` for ``E`` exponential of mean 1: ``2 gamma`` (Euler's constant)
@@ -358,49 +363,139 @@ def whittle_residual(
     return PassageResidual(first.passage, first.aligned, channels)
 
 
-def level_error_sq(residuals: Sequence[PassageResidual], delta: float) -> float:
+#: Gauss-Legendre nodes of the clean ratio's expectation in :func:`expected_deviance_rise`
+#: (on the probability scale; 0.03 % from adaptive quadrature at a 5 % level change, nu = 11)
+RISE_NODES = 128
+
+
+@lru_cache(maxsize=64)
+def _clean_ratio_nodes(nu: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Quantiles ``u(p) = (nu / 2) (p^(-2 / nu) - 1)`` of ``F(2, nu)`` (its survival function
+    is ``(1 + 2 u / nu)^(-nu / 2)``) at Gauss-Legendre nodes ``p`` on (0, 1), and weights."""
+    x, w = np.polynomial.legendre.leggauss(RISE_NODES)
+    p = 0.5 * (x + 1.0)
+    return 0.5 * nu * np.expm1(-2.0 / nu * np.log(p)), 0.5 * w
+
+
+def expected_deviance_rise(a: ArrayLike, nu: float = math.inf) -> NDArray[np.float64]:
+    """Expected rise of a clean ordinate's deviance when the record's spectrum is ``a`` times
+    the model's: ``E[d(a U)] - E[d(U)]``, ``U`` the clean ratio.
+
+    For exponential ordinates (``nu = inf``) it is closed form: ``u = a E`` with ``E``
+    exponential of mean 1 gives ``E[d] = 2 (a E[E] - 1 - log a - E[log E]) = 2 (a - 1 - log a)
+    + 2 gamma`` (``E[log E] = -gamma``; Whittle 1953, Percival and Walden 1993, ch. 6), so
+    ``n`` ordinates scaled by ``a`` raise the deviance by ``2 n (a - 1 - log a)`` in
+    expectation. For ``U ~ F(2, nu)`` (an expected spectrum estimated with ``nu`` degrees of
+    freedom, :func:`ensemble_dof`) the rise is the difference of the expectations of the
+    ``F(2, nu)`` deviance, integrated over the quantiles of ``U`` (:data:`RISE_NODES`):
+    about ``nu / (nu + 4)`` times the exponential one for small ``log a`` (the Fisher
+    information of the log-scale), 0.69 of it at ``a = e^0.35``, ``nu = 11``.
+    """
+    arr = np.asarray(a, float)
+    if not math.isfinite(nu):
+        return 2.0 * (arr - 1.0 - np.log(arr))
+    u, w = _clean_ratio_nodes(round(float(nu), 3))
+    one = np.ones_like(u)
+    clean = float(w @ deviance(u, one, nu))
+    scaled = deviance(arr[..., None] * u, one, nu)
+    return scaled @ w - clean
+
+
+def level_error_sq(
+    residuals: Sequence[PassageResidual], delta: float, n_channels: int | None = None
+) -> float:
     """Expected rise of ``e_all^2`` (the whittle error) when the signal's power level changes
     by ``delta`` nepers on clean records: per ordinate the ratio becomes ``a_k = 1 + w_k
-    (e^delta - 1)`` and ``E[d_k]`` rises by ``2 (a_k - 1 - log a_k)``; averaged per channel over
-    its ordinates of all passages, then over the channels."""
+    (e^delta - 1)`` (``w_k`` the model's signal share of ``S_k``) and ``E[d_k]`` rises by
+    :func:`expected_deviance_rise` of ``a_k`` at the terms' ``dof``; averaged per channel over
+    its ordinates of all passages, then over the channels that have ordinates (as ``e_all``),
+    or over ``n_channels`` (those without add 0: the rise of ``|r|^2`` of
+    :meth:`vbi.loop.fit.Objective.vector`, whose weights are ``1 / sqrt(C M_c)``)."""
     per: dict[str, list[NDArray[np.float64]]] = {}
     for r in residuals:
         for c, cr in r.channels.items():
-            if cr.whittle is not None and cr.whittle.n_ordinates:
-                w = 1.0 - cr.whittle.noise / cr.whittle.expected
-                per.setdefault(c, []).append(w)
+            t = cr.whittle
+            if t is not None and t.n_ordinates:
+                a = 1.0 + (1.0 - t.noise / t.expected) * math.expm1(delta)
+                per.setdefault(c, []).append(expected_deviance_rise(a, getattr(t, "dof", math.inf)))
     if not per:
         return 0.0
-    rises = []
-    for ws in per.values():
-        a = 1.0 + np.concatenate(ws) * math.expm1(delta)
-        rises.append(float(np.mean(2.0 * (a - 1.0 - np.log(a)))))
-    return float(np.mean(rises))
+    rises = [float(np.mean(np.concatenate(v))) for v in per.values()]
+    return float(np.sum(rises)) / (n_channels or len(rises))
+
+
+def with_level(residuals: Sequence[PassageResidual], delta: float) -> list[PassageResidual]:
+    """The residuals with each channel's expected spectrum's signal part scaled by
+    ``e^delta``, ``S_k -> e^delta (S_k - N_k) + N_k`` (the noise part ``N_k`` kept): the
+    model of a power level changed by ``delta`` nepers, without a simulation (for the level
+    direction of :meth:`vbi.loop.fit.Objective.vector`)."""
+    g = math.exp(delta)
+    out = []
+    for r in residuals:
+        channels = {
+            c: cr
+            if cr.whittle is None
+            else replace(
+                cr,
+                whittle=replace(
+                    cr.whittle,
+                    expected=g * (cr.whittle.expected - cr.whittle.noise) + cr.whittle.noise,
+                ),
+            )
+            for c, cr in r.channels.items()
+        }
+        out.append(replace(r, channels=channels))
+    return out
+
+
+def _smallest_level(rise: Callable[[float], float], need: float, sign: float) -> float:
+    """The smallest ``|delta|`` [Np] of sign ``sign`` with ``rise(delta) >= need`` (bisection:
+    the rise grows with ``|delta|``); inf if 5 Np (21.7 dB) do not reach it."""
+    lo, hi = 0.0, 5.0
+    if need <= 0.0:
+        return 0.0
+    if rise(sign * hi) < need:
+        return math.inf
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if rise(sign * mid) < need else (lo, mid)
+    return hi
 
 
 def level_resolution(
-    residuals: Sequence[PassageResidual], z: float, excess: float = 0.0
+    residuals: Sequence[PassageResidual],
+    excess: float,
+    threshold: float = 0.0,
+    n_channels: int | None = None,
 ) -> tuple[float, float]:
     """The smallest level change of the signal the Whittle form resolves, and the loop claims.
+
+    A change of the signal's power level by ``delta`` nepers is claimed when it passes both
+    gates of the loop, in expectation (:func:`level_error_sq`, the closed form of
+    :func:`expected_deviance_rise` per ordinate): it raises ``e_all^2`` past the clean-data
+    level, by ``excess``, so that the loop screens at all; and fitting it lowers ``|r|^2`` by
+    more than the chance threshold (the expected gain of the fit is the rise it removes).
 
     Parameters
     ----------
     residuals : sequence of PassageResidual
         From :func:`whittle_residual` (every channel and passage).
-    z : float
-        Standard deviations of the likelihood's level estimate a change must reach to pass the
-        acceptance's chance threshold.
     excess : float
         The rise of ``e_all^2`` above the clean records' mean that the loop's clean-data level
-        lets through (its quantile less its mean): a change must also raise the error past it
-        (:func:`level_error_sq`) before the loop looks for an effect.
+        lets through: its quantile of the clean draws' ``e_all^2`` (whose mean is 0: the
+        calibration's offsets are that mean per channel).
+    threshold : float
+        The chance threshold on ``|r|^2`` the acceptance applies (margin times the largest
+        chance gain of the clean draws).
+    n_channels : int, optional
+        The channels of ``|r|^2`` (:func:`level_error_sq`).
 
     Returns
     -------
-    sd_db, detectable_db : float
-        ``sd(delta)`` of the power level (module docstring), and the larger of ``z sd(delta)``
-        and the change whose :func:`level_error_sq` is ``excess``, in dB of power
-        (``10 log10 e`` per neper).
+    sd_db, claimed_db : float
+        ``sd(delta)`` of the power level (module docstring), and the smallest ``|delta|``
+        that passes both gates for an increase and for a decrease alike (the larger of the
+        two: a decrease raises the deviance less), in dB of power (``10 log10 e`` per neper).
     """
     info = 0.0
     for r in residuals:
@@ -410,10 +505,15 @@ def level_resolution(
     if info <= 0.0:
         return math.inf, math.inf
     sd = math.sqrt(1.0 / info)
-    lo, hi = 0.0, 5.0
-    if excess > 0.0 and level_error_sq(residuals, hi) > excess:
-        for _ in range(60):  # bisection: the rise grows with delta
-            mid = 0.5 * (lo + hi)
-            lo, hi = (mid, hi) if level_error_sq(residuals, mid) < excess else (lo, mid)
+
+    def e2(d: float) -> float:
+        return level_error_sq(residuals, d)
+
+    def r2(d: float) -> float:
+        return level_error_sq(residuals, d, n_channels)
+
+    claimed = max(
+        max(_smallest_level(e2, excess, s), _smallest_level(r2, threshold, s)) for s in (1, -1)
+    )
     db = 10.0 / math.log(10.0)
-    return sd * db, max(z * sd, hi if excess > 0.0 else 0.0) * db
+    return sd * db, claimed * db

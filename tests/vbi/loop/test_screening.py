@@ -20,7 +20,7 @@ import pytest
 
 from vbi.loop.driver import screen_stop
 from vbi.loop.fit import explained_fraction, safe_step
-from vbi.loop.whittle import CLEAN_DEVIANCE, deviance_residuals
+from vbi.loop.whittle import CLEAN_DEVIANCE, deviance, deviance_residuals
 
 M = 400  # ordinates
 
@@ -106,3 +106,130 @@ def test_the_screening_stops_at_a_clear_winner_only():
     assert screen_stop(0.40, base, 10.0, threshold) == ""
     # what it leaves within the chance threshold: no candidate can be told apart from it
     assert "within the chance" in screen_stop(1.0 - 0.5 * threshold / base, base, 0.0, threshold)
+
+
+# --- the stated resolution follows the calibration's gates (vbi.loop.whittle.level_resolution)
+
+N_ORD = 2000  # ordinates of the synthetic channel
+CLEAN_DRAWS = 8  # the loop's CLEAN_PROFILE_DRAWS
+MARGIN = 3.0  # run_loop's default margin
+
+
+def _terms(periodogram):
+    from vbi.loop.whittle import WhittleTerms
+
+    f = np.arange(periodogram.size, dtype=float)
+    one = np.ones(periodogram.size)
+    return WhittleTerms(f, periodogram, one, np.zeros(periodogram.size), 1)  # dof = inf
+
+
+def _as_residuals(terms):
+    from types import SimpleNamespace
+
+    return [SimpleNamespace(channels={"a": SimpleNamespace(whittle=terms)})]
+
+
+def _excess(periodogram, delta=0.0):
+    """``mean_k d_k`` against a model of level ``e^delta`` (``|r|^2`` of one channel)."""
+    return float(np.mean(deviance(periodogram, np.full(periodogram.size, math.exp(delta)))))
+
+
+def _level_jacobian(periodogram):
+    """``d r / d delta`` of the vector ``r_k / sqrt(n)`` on ``periodogram`` (central)."""
+    h = 1e-6
+    up = deviance_residuals(periodogram, np.full(periodogram.size, math.exp(h)))
+    down = deviance_residuals(periodogram, np.full(periodogram.size, math.exp(-h)))
+    return (up - down) / (2.0 * h * math.sqrt(periodogram.size))
+
+
+def _calibration(seed, record):
+    """The loop's two gates on clean exponential records (``S = 1``; driver.run_loop): the
+    95 % quantile of the clean draws' ``e_all^2`` (mean deviance less its mean over the draws,
+    clipped at 0 as the report's error), and the chance threshold, margin times the largest
+    ``|P_j r|^2`` of the clean draws' vectors ``r_k / sqrt(n)`` on the level direction ``j``
+    of the ``record`` (the loop's Jacobians are the record's). That chance is about (E r_k)^2
+    = 0.118 (the signed deviance roots of exponential ordinates have mean -0.344, measured on
+    2e5: McCullagh and Nelder 1989, sec. 2.4), not chi^2_1 / n: measured 0.084-0.125 on five
+    draws of n = 2000, against 3e-6-2.3e-3 with each draw's own Jacobian."""
+    rng = np.random.default_rng(seed)
+    clean = rng.exponential(size=(CLEAN_DRAWS, N_ORD))
+    e2 = np.array([_excess(c) for c in clean])
+    gate = float(np.quantile(np.maximum(e2 - e2.mean(), 0.0), 0.95))
+    vectors = [deviance_residuals(c, np.ones(N_ORD)) / math.sqrt(N_ORD) for c in clean]
+    j = _level_jacobian(record)
+    chance = max(float(v @ j) ** 2 / float(j @ j) for v in vectors)
+    return gate, MARGIN * chance, e2.mean()
+
+
+def test_the_stated_resolution_is_the_closed_form_of_the_calibration_gates():
+    from scipy.special import lambertw
+
+    from vbi.loop.whittle import level_resolution
+
+    periodogram = np.random.default_rng(12).exponential(size=N_ORD)
+    gate, threshold, _ = _calibration(11, periodogram)
+    record = _terms(periodogram)
+    sd_db, claimed_db = level_resolution(_as_residuals(record), gate, threshold, 1)
+    db = 10.0 / math.log(10.0)
+    # Fisher information of the log-level: 1 per exponential ordinate
+    assert sd_db == pytest.approx(db / math.sqrt(N_ORD), rel=1e-12)
+    # every ordinate scaled by g = e^delta raises E[d] by 2 (g - 1 - delta) (Whittle 1953;
+    # expected_deviance_rise); the claim needs the larger of the two gates: e^delta - delta =
+    # c = 1 + need / 2, whose roots are delta = -c - W_k(-e^-c) (W_-1: the increase, W_0: the
+    # decrease, which needs the larger |delta|)
+    need = max(gate, threshold)
+    c = 1.0 + 0.5 * need
+    up = float(np.real(-c - lambertw(-math.exp(-c), -1)))
+    down = float(np.real(-c - lambertw(-math.exp(-c), 0)))
+    assert up > 0.0 > down and -down > up
+    # measured 5.1e-12 (bisection to 2^-40 of 5 Np); gate 0.032, threshold 0.379: 2.98 dB
+    assert claimed_db == pytest.approx(-down * db, rel=2e-11)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_a_level_change_twice_the_stated_resolution_passes_both_gates_a_quarter_fails(seed):
+    # records of N_ORD exponential ordinates about e^delta (Whittle 1953); the loop screens a
+    # record whose e_all^2 beats the clean quantile, and accepts the level when the fit's gain
+    # of |r|^2 (to the closed-form optimum log mean I, module docstring) beats the threshold.
+    # Measured: stated 2.82-3.12 dB (threshold 0.34-0.41, gate 0.029-0.058); twice: gains
+    # 1.14-3.71, quarter: gains 0.019-0.040 (e_all^2 beats the gate in 5 of 8)
+    from vbi.loop.whittle import level_resolution
+
+    rng = np.random.default_rng(200 + seed)
+    probe = rng.exponential(size=N_ORD)  # the record the resolution is stated on
+    gate, threshold, offset = _calibration(100 + seed, probe)
+    _, claimed_db = level_resolution(_as_residuals(_terms(probe)), gate, threshold, 1)
+    delta = claimed_db / (10.0 / math.log(10.0))
+    for factor, passes in ((2.0, True), (-2.0, True), (0.25, False), (-0.25, False)):
+        record = math.exp(factor * delta) * rng.exponential(size=N_ORD)
+        e2 = _excess(record) - offset
+        gain = _excess(record) - _excess(record, math.log(float(np.mean(record))))
+        assert bool(e2 > gate and gain > threshold) is passes, (factor, e2, gate, gain, threshold)
+
+
+def test_the_expected_rise_of_an_estimated_spectrum_is_its_f_deviance_expectation():
+    # u ~ F(2, nu) (the expected spectrum of K draws has nu degrees of freedom): the rise
+    # against adaptive quadrature of the F(2, nu) density (1 + 2 u / nu)^-(nu / 2 + 1);
+    # measured 3.5e-5 at delta = 0.35 and 1.8e-3 at delta = 0.05 (128 Gauss-Legendre nodes)
+    from scipy.integrate import quad
+
+    from vbi.loop.whittle import expected_deviance_rise
+
+    nu = 11.17  # ensemble_dof of three draws, one bin of smoothing either side
+
+    def mean_deviance(g):
+        def f(u):
+            return float(deviance(np.array([g * u]), np.ones(1), nu)[0]) * (1.0 + 2.0 * u / nu) ** (
+                -(0.5 * nu + 1.0)
+            )
+
+        return quad(f, 0.0, 1.0)[0] + quad(f, 1.0, np.inf)[0]
+
+    for d, tol in ((0.35, 1e-4), (0.05, 5e-3)):
+        exact = mean_deviance(math.exp(d)) - mean_deviance(1.0)
+        got = float(expected_deviance_rise(np.array([math.exp(d)]), nu)[0])
+        assert got == pytest.approx(exact, rel=tol)
+    # small changes: nu / (nu + 4) of the exponential rise (the log-scale's Fisher information)
+    small = float(expected_deviance_rise(np.array([math.exp(0.01)]), nu)[0])
+    assert small / (2.0 * (math.exp(0.01) - 1.01)) == pytest.approx(nu / (nu + 4.0), rel=0.02)
+    assert expected_deviance_rise(np.array([2.0]))[0] == pytest.approx(2.0 * (1 - math.log(2)))

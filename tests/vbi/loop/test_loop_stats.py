@@ -157,11 +157,13 @@ def test_profile_unknown_out_of_round_wheel_is_found_with_its_order(tmp_path):
     # the level 0.077, contact k2 0.089, suspension 0.003 or less (every candidate screened:
     # none reaches screen_enough 0.9; 59 minutes); accepted front, order 3, amplitude 1.63e-4
     # m (-18 %: one profile draw against another; the issue asks the order only), e_all 0.701
-    # -> 0.265 at 4058 s; the verdict after the second calibration not seen by 22:00. Since
-    # (not re-run): the safe screening step and driver.screen_stop end the screening at the
-    # wheel's own candidates (about 18 of the 360 simulations every candidate takes), and the
-    # chance threshold is no longer 0 in this form (0.274 of |r|^2 on the level case); the gain
-    # here, about 0.42, must beat it
+    # -> 0.265 at 4058 s; the verdict after the second calibration not seen by 22:00.
+    # Re-run on the safe step, driver.screen_stop and the non-zero chance threshold
+    # (2026-12-24, 1 worker, load 2-3.6: passed in 764 s, 174 simulations): e_all 0.693
+    # against the clean level 0.375; front order 3 screened first, explains 0.874, what it
+    # leaves (0.061 of |r|^2) within its chance threshold 0.083, screening stops (60
+    # simulations); accepted order 3, amplitude 1.63e-4 m (-18 %), e_all -> 0.295 within the
+    # new level 0.399: explained
     report = _loop(_dataset(tmp_path, "oor", "out_of_round_wheel", known=False))
     assert report.form == "whittle"
     first = _first(report, "wheel_out_of_roundness", "front")

@@ -207,9 +207,16 @@ def test_profile_unknown_clean_records_get_nothing_added_in_19_of_20(tmp_path):
     # (9 of the baseline's 3-draw ensemble, 24 of the calibration), 640 s at a load of 5-14 on
     # 2 cores (about 3 minutes idle): 20 draws are 1 to 3.5 hours, by hand only. Run by hand
     # (2026-12-24, 1 worker, load about 5, the draws of this test one at a time): draw 0 (seed
-    # 300) clean, nothing added, e_all 0.288 against its level 0.396, 33 simulations in 125 s;
-    # draw 1 (seed 301) still running after 13 minutes (screened: above its level) and stopped
-    # for the session's end. The full test has not run
+    # 300) clean, nothing added, e_all 0.288 against its level 0.396, 33 simulations in 125 s.
+    # By hand again (2026-12-24, 1 worker, load 1-3): draw 1 (seed 301) nothing added, e_all
+    # 0.618 against 0.374 (verdict unexplained; every candidate screened, best gain 0.0097 of
+    # |r|^2 against the threshold 0.287), 636 simulations, 1839 s; draw 2 (302) nothing added,
+    # 0.506 against 0.397 (unexplained; nonlinear contact's gain 0.103 against 0.242), 393
+    # simulations, 1184 s; draws 3 and 4 (303, 304) clean, 0.353 and 0.330 within 0.372 and
+    # 0.377, 33 simulations, 95 and 88 s; draw 5 (305) 0.375 above 0.365, screening, stopped
+    # for the session's end. Tally: 5 of 20 run, nothing added on any; 2 of the 5 lie above
+    # their 95 % level (a mismatch of the independent model the 8 own-model draws do not
+    # cover), so their verdict is unexplained. The full test has not run
     added = []
     for k in range(20):
         report = _loop(_dataset(tmp_path, f"clean{k}", known=False, seed=300 + k))

@@ -401,16 +401,21 @@ def check_loop_settings(
         (``--max-effects``) negative, ``max_candidates`` below 1, ``calibration_draws``
         below 2 (a quantile needs draws), or ``margin`` not positive.
     """
+    # (name, value, least allowed, integer); None: the default (workers: the cores)
     checks = (
-        ("workers (--workers)", workers, workers is None or workers >= 1, "an integer >= 1"),
-        ("max_effects (--max-effects)", max_effects, max_effects >= 0, "an integer >= 0"),
-        ("max_candidates", max_candidates, max_candidates >= 1, "an integer >= 1"),
-        ("calibration_draws", calibration_draws, calibration_draws >= 2, "an integer >= 2"),
-        ("margin", margin, margin > 0, "a number > 0"),
+        ("workers (--workers)", workers, 1, True),
+        ("max_effects (--max-effects)", max_effects, 0, True),
+        ("max_candidates", max_candidates, 1, True),
+        ("calibration_draws", calibration_draws, 2, True),
+        ("margin", margin, 0, False),
     )
-    for name, value, ok, allowed in checks:
-        integer = name != "margin"
-        if (integer and value is not None and not isinstance(value, int | np.integer)) or not ok:
+    for name, value, least, integer in checks:
+        if value is None:
+            continue
+        kind = int | np.integer if integer else int | float | np.number
+        ok = isinstance(value, kind) and not isinstance(value, bool)
+        if not ok or (value < least if integer else not value > least):
+            allowed = f"an integer >= {least}" if integer else f"a number > {least}"
             raise ValueError(f"{name} = {value!r}: allowed {allowed}")
 
 

@@ -65,7 +65,7 @@ from vbi.loop.holdout import effect_holdout, shift_holdout
 from vbi.loop.passages import Job, PassageSimulator
 from vbi.loop.residual import PassageResidual, combined_error
 from vbi.loop.signatures import Signatures, compute_signatures
-from vbi.loop.whittle import SMOOTH_BINS, level_resolution, with_level
+from vbi.loop.whittle import SMOOTH_BINS, level_resolution, residual_slopes, with_level
 from vbi.overrides import apply_overrides
 from vbi.scenario import Scenario, load_scenario
 from vbi.systems.linear_vehicle import LinearVehicleModel
@@ -321,19 +321,61 @@ class _Calibration:
             self.residual_sets.append(res)
         return out
 
-    def chance(self, jacobians: list[np.ndarray]) -> np.ndarray:
-        """Per clean draw: the largest improvement ``|P_J r|^2`` over the candidates."""
+    def chance(
+        self, jacobians: list[np.ndarray], at: Sequence[Evaluation | None] | None = None
+    ) -> np.ndarray:
+        """Per clean draw: the largest improvement ``|P_J r|^2`` over the candidates.
+
+        The time form projects every draw on the record's Jacobian (its rows do not depend on
+        the record: the residual is linear in the model). In the whittle form a row is ``g(u_k)
+        s_k`` (:func:`vbi.loop.whittle.residual_slopes`), ``g`` at the record's ratio
+        ``u_k``: a clean draw is projected on its *own* Jacobian, the rows rescaled by ``g`` at
+        the draw's ratio over ``g`` at the record's, both on the spectrum the Jacobian was
+        taken at (``at``, one :class:`vbi.loop.fit.Evaluation` per Jacobian; default the
+        current model). On the record's rows the projection of a clean draw, whose signed
+        roots have a non-zero mean (-0.34 for exponential ordinates), gains about 0.1 of
+        ``|r|^2`` whatever the number of ordinates; on its own, ``(sum_k (u_k - 1) s_k)^2``
+        over ``sum_k g_k^2 s_k^2`` (``r g = -(u - 1)`` exactly for exponential ordinates, of
+        mean zero: the score), which falls as one over the ordinates.
+        """
         best = np.zeros(len(self.vectors))
-        for jac in jacobians:
+        for j, jac in enumerate(jacobians):
             if jac.size == 0 or not np.any(jac):
                 continue
-            q, _ = np.linalg.qr(jac)
+            scales = self._row_scales(None if at is None else at[j])
+            q = None if scales else np.linalg.qr(jac)[0]
             for i, v in enumerate(self.vectors):
-                if v.size != q.shape[0]:
+                if v.size != jac.shape[0]:
                     continue
+                if scales:
+                    q = np.linalg.qr(scales[i][:, None] * jac)[0]
                 proj = q.T @ v
                 best[i] = max(best[i], float(proj @ proj))
         return best
+
+    def _row_scales(self, ev: Evaluation | None) -> list[np.ndarray]:
+        """Whittle form: per clean draw, ``g(I_draw / S) / g(I_record / S)`` on the rows of
+        :meth:`vbi.loop.fit.Objective.vector`, ``S`` the expected spectrum of ``ev`` (``[]``
+        in the other forms)."""
+        if self.obj.form != "whittle" or not self.residual_sets:
+            return []
+        ev = ev or self.base
+        terms = [r.channels[c].whittle for r in ev.residuals for c in self.obj.channels]
+        rec = np.concatenate([t.slopes for t in terms])
+        out = []
+        for res in self.residual_sets:
+            draw = np.concatenate(
+                [
+                    residual_slopes(d.periodogram, t.expected, t.dof)
+                    for d, t in zip(
+                        (r.channels[c].whittle for r in res for c in self.obj.channels),
+                        terms,
+                        strict=True,
+                    )
+                ]
+            )
+            out.append(draw / np.where(rec < 0.0, rec, -1.0))
+        return out
 
     def offsets(self) -> dict[str, float] | None:
         """Whittle form: the clean draws' mean unclipped ``e_c^2`` per channel."""
@@ -564,7 +606,7 @@ def run_loop(
                 while pending:  # in the signatures' order, up to a clear winner
                     c = pending.pop(0)
                     try:
-                        frac, x1, jac, _ = screen(obj, c, passages, r_null)
+                        frac, x1, jac, ev0 = screen(obj, c, passages, r_null)
                     except Exception as exc:  # noqa: BLE001 - a candidate that cannot run is dropped
                         rejected.append(Rejected(c.label, f"could not be simulated: {exc}", 0.0))
                         continue
@@ -573,7 +615,7 @@ def run_loop(
                         f"  screen {c.label}: explains {frac:.3f} of the residual "
                         f"({sim.simulations} simulations)"
                     )
-                    chance = np.maximum(chance, cal.chance([jac]))  # over the screened so far
+                    chance = np.maximum(chance, cal.chance([jac], [ev0]))  # screened so far
                     why = screen_stop(
                         frac, base, c.prior, margin * float(np.max(chance)) if chance.size else 0.0
                     )

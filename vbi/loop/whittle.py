@@ -95,6 +95,7 @@ __all__ = [
     "expected_spectrum",
     "level_error_sq",
     "level_resolution",
+    "residual_slopes",
     "tapered_periodogram",
     "whittle_residual",
     "whittle_terms",
@@ -140,6 +141,31 @@ def deviance_residuals(
     u = np.maximum(np.asarray(periodogram_, float), 1e-300) / np.asarray(expected, float)
     d = np.maximum(deviance(periodogram_, expected, nu), 0.0)
     return np.sign(u - 1.0) * np.sqrt(d)
+
+
+def residual_slopes(
+    periodogram_: ArrayLike, expected: ArrayLike, nu: float = math.inf
+) -> NDArray[np.float64]:
+    """``d r_k / d log S_k`` of :func:`deviance_residuals` at fixed ``I_k``: a model change
+    moves the residual of ordinate ``k`` by this slope times ``d log S_k``, so a Jacobian row
+    of the Whittle form is ``g(u_k) s_k``, ``s_k`` the model's (record-free) change of ``log
+    S_k`` and ``g`` this slope at the record's ratio ``u_k = I_k / S_k``.
+
+    ``g = -nu (u - 1) / ((nu + 2 u) r)`` (``-(u - 1) / r`` for exponential ordinates, ``nu =
+    inf``), ``-sqrt(nu / (nu + 2))`` at ``u = 1``; always negative. ``r g`` is minus the
+    score of ``log S_k`` (half the deviance's derivative), of mean zero on clean ordinates
+    (``E[u - 1] = 0`` for exponential ones): a clean record's residual is uncorrelated with
+    its *own* Jacobian, not with another record's, whose rows carry the other ``g(u_k)``
+    (the chance gains of :class:`vbi.loop.driver` project each clean draw on its own rows).
+    """
+    u = np.maximum(np.asarray(periodogram_, float), 1e-300) / np.asarray(expected, float)
+    r = deviance_residuals(periodogram_, expected, nu)
+    share = 1.0 if not math.isfinite(nu) else nu / (nu + 2.0 * u)
+    limit = -1.0 if not math.isfinite(nu) else -math.sqrt(nu / (nu + 2.0))
+    near = np.abs(u - 1.0) < 1e-6
+    with np.errstate(divide="ignore", invalid="ignore"):
+        g = -share * (u - 1.0) / r
+    return np.where(near, limit, g)
 
 
 @lru_cache(maxsize=256)
@@ -240,6 +266,11 @@ class WhittleTerms:
     def residuals(self) -> NDArray[np.float64]:
         """:func:`deviance_residuals` on the used ordinates."""
         return deviance_residuals(self.periodogram, self.expected, self.dof)
+
+    @property
+    def slopes(self) -> NDArray[np.float64]:
+        """:func:`residual_slopes` on the used ordinates."""
+        return residual_slopes(self.periodogram, self.expected, self.dof)
 
     @property
     def clean_deviance(self) -> float:

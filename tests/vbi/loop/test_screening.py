@@ -147,18 +147,54 @@ def _calibration(seed, record):
     95 % quantile of the clean draws' ``e_all^2`` (mean deviance less its mean over the draws,
     clipped at 0 as the report's error), and the chance threshold, margin times the largest
     ``|P_j r|^2`` of the clean draws' vectors ``r_k / sqrt(n)`` on the level direction ``j``
-    of the ``record`` (the loop's Jacobians are the record's). That chance is about (E r_k)^2
-    = 0.118 (the signed deviance roots of exponential ordinates have mean -0.344, measured on
-    2e5: McCullagh and Nelder 1989, sec. 2.4), not chi^2_1 / n: measured 0.084-0.125 on five
-    draws of n = 2000, against 3e-6-2.3e-3 with each draw's own Jacobian."""
+    of each draw's own ordinates (driver._Calibration.chance; ``record`` is the record the
+    loop would take the Jacobian on, which no longer enters the chance: on its rows the chance
+    is about (E r_k)^2 = 0.118, the signed deviance roots of exponential ordinates having mean
+    -0.344, McCullagh and Nelder 1989, sec. 2.4; on its own, chi^2_1-like of mean 1.055 / n,
+    test_a_clean_draw_gains_by_chance_one_over_the_ordinates_on_its_own_jacobian)."""
+    del record
     rng = np.random.default_rng(seed)
     clean = rng.exponential(size=(CLEAN_DRAWS, N_ORD))
     e2 = np.array([_excess(c) for c in clean])
     gate = float(np.quantile(np.maximum(e2 - e2.mean(), 0.0), 0.95))
     vectors = [deviance_residuals(c, np.ones(N_ORD)) / math.sqrt(N_ORD) for c in clean]
-    j = _level_jacobian(record)
-    chance = max(float(v @ j) ** 2 / float(j @ j) for v in vectors)
+    chance = max(
+        float(v @ j) ** 2 / float(j @ j)
+        for v, j in zip(vectors, (_level_jacobian(c) for c in clean), strict=True)
+    )
     return gate, MARGIN * chance, e2.mean()
+
+
+def test_a_clean_draw_gains_by_chance_one_over_the_ordinates_on_its_own_jacobian():
+    # driver._Calibration.chance on clean exponential records (S = 1) and the level direction
+    # taken on the record's ordinates: each draw is projected on its own rows g(u_k) s_k
+    # (whittle.residual_slopes). r g = -(u - 1) (the score: mean zero), so n |P_j r|^2 =
+    # (sum (u - 1))^2 / sum g^2 has the mean 1 / E[g^2] = 1 / E[(u - 1)^2 / d(u)] = 1.0548
+    # (quadrature over the exponential density) for any n. Measured (300 draws): n gain
+    # 1.025 at n = 500, 1.023 at n = 2000 (Monte Carlo sd 0.085); on the record's rows (the
+    # code before) 52 and 211: about n (E r)^2, 0.105 of |r|^2 at every n
+    from types import SimpleNamespace
+
+    from scipy.integrate import quad
+
+    from vbi.loop.driver import _Calibration
+
+    def g2(u):
+        return (u - 1.0) ** 2 / (2.0 * (u - 1.0 - math.log(u))) * math.exp(-u)
+
+    expected = 1.0 / (quad(g2, 0.0, 1.0)[0] + quad(g2, 1.0, np.inf)[0])
+    assert expected == pytest.approx(1.0548, abs=1e-4)
+    rng = np.random.default_rng(31)
+    for n in (500, 2000):
+        record = rng.exponential(size=n)
+        cal = object.__new__(_Calibration)
+        cal.obj = SimpleNamespace(form="whittle", channels=["a"])
+        cal.base = SimpleNamespace(residuals=_as_residuals(_terms(record)))
+        clean = rng.exponential(size=(300, n))
+        cal.residual_sets = [_as_residuals(_terms(c)) for c in clean]
+        cal.vectors = [deviance_residuals(c, np.ones(n)) / math.sqrt(n) for c in clean]
+        gains = cal.chance([_level_jacobian(record)[:, None]])
+        assert n * float(np.mean(gains)) == pytest.approx(expected, rel=0.25)
 
 
 def test_the_stated_resolution_is_the_closed_form_of_the_calibration_gates():
@@ -182,29 +218,39 @@ def test_the_stated_resolution_is_the_closed_form_of_the_calibration_gates():
     up = float(np.real(-c - lambertw(-math.exp(-c), -1)))
     down = float(np.real(-c - lambertw(-math.exp(-c), 0)))
     assert up > 0.0 > down and -down > up
-    # measured 5.1e-12 (bisection to 2^-40 of 5 Np); gate 0.032, threshold 0.379: 2.98 dB
+    # measured 5.1e-12 (bisection to 2^-40 of 5 Np); gate 0.032, threshold 0.0033: 0.80 dB
     assert claimed_db == pytest.approx(-down * db, rel=2e-11)
 
 
-@pytest.mark.parametrize("seed", range(4))
-def test_a_level_change_twice_the_stated_resolution_passes_both_gates_a_quarter_fails(seed):
+def test_a_level_change_twice_the_stated_resolution_passes_both_gates_a_quarter_fails():
     # records of N_ORD exponential ordinates about e^delta (Whittle 1953); the loop screens a
     # record whose e_all^2 beats the clean quantile, and accepts the level when the fit's gain
     # of |r|^2 (to the closed-form optimum log mean I, module docstring) beats the threshold.
-    # Measured: stated 2.82-3.12 dB (threshold 0.34-0.41, gate 0.029-0.058); twice: gains
-    # 1.14-3.71, quarter: gains 0.019-0.040 (e_all^2 beats the gate in 5 of 8)
+    # The stated change is the one whose *expected* rise meets the gates, so twice it passes
+    # nearly always and a quarter of it about as often as the gate lets clean scatter through
+    # (the clean e_all^2's 95 % quantile of 8 draws: 1 in 9 above it). Measured over 200
+    # calibrations: stated 0.48-1.31 dB (the gate decides: 0.03-0.06 of e_all^2 against
+    # chance thresholds of 2e-3-6e-3), twice passes in 398 of 400 records (both signs), a
+    # quarter in 16 of 400, clean records in 0 of 200; here over 40 (80 records each)
     from vbi.loop.whittle import level_resolution
 
-    rng = np.random.default_rng(200 + seed)
-    probe = rng.exponential(size=N_ORD)  # the record the resolution is stated on
-    gate, threshold, offset = _calibration(100 + seed, probe)
-    _, claimed_db = level_resolution(_as_residuals(_terms(probe)), gate, threshold, 1)
-    delta = claimed_db / (10.0 / math.log(10.0))
-    for factor, passes in ((2.0, True), (-2.0, True), (0.25, False), (-0.25, False)):
-        record = math.exp(factor * delta) * rng.exponential(size=N_ORD)
-        e2 = _excess(record) - offset
-        gain = _excess(record) - _excess(record, math.log(float(np.mean(record))))
-        assert bool(e2 > gate and gain > threshold) is passes, (factor, e2, gate, gain, threshold)
+    passed = {2.0: 0, -2.0: 0, 0.25: 0, -0.25: 0, 0.0: 0}
+    for seed in range(40):
+        rng = np.random.default_rng(200 + seed)
+        probe = rng.exponential(size=N_ORD)  # the record the resolution is stated on
+        gate, threshold, offset = _calibration(100 + seed, probe)
+        _, claimed_db = level_resolution(_as_residuals(_terms(probe)), gate, threshold, 1)
+        assert 0.3 < claimed_db < 2.0
+        delta = claimed_db / (10.0 / math.log(10.0))
+        for factor in passed:
+            record = math.exp(factor * delta) * rng.exponential(size=N_ORD)
+            e2 = _excess(record) - offset
+            gain = _excess(record) - _excess(record, math.log(float(np.mean(record))))
+            passed[factor] += bool(e2 > gate and gain > threshold)
+    # measured 40, 40, 3, 2, 0 of 40
+    assert passed[2.0] + passed[-2.0] >= 76, passed
+    assert passed[0.25] + passed[-0.25] <= 10, passed
+    assert passed[0.0] <= 4, passed
 
 
 def test_the_expected_rise_of_an_estimated_spectrum_is_its_f_deviance_expectation():

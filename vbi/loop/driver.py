@@ -48,6 +48,7 @@ import numpy as np
 import pandas as pd
 
 from vbi.loop.band import band_limit, lowpass
+from vbi.loop.band_excess import BandGate, band_gate
 from vbi.loop.character import describe
 from vbi.loop.dataset import Dataset, load_dataset
 from vbi.loop.effects import Candidate, candidates, expand, layout, vehicle_model
@@ -563,6 +564,7 @@ def run_loop(
         clean_before = math.nan
         radius = _wheel_radius(scenario)
         resolution, gate, level_chance = None, 0.0, 0.0
+        band: BandGate | None = None
         for round_ in range(max_effects + 1):
             cal = _Calibration(obj, current, rng, calibration_draws)
             clean_e2 = cal.clean_errors()
@@ -589,11 +591,19 @@ def run_loop(
                 f"clean-data level ({100 * clean_quantile:g} % of {clean_e2.size} clean draws): "
                 f"{clean_err:.4g}; e_all = {e_now:.4g}"
             )
+            band = _band(obj, current, cal, clean_quantile)
+            if band is not None:
+                note(f"band-local excess: {band.describe()}")
             if round_ == max_effects:
                 break
-            if e_now <= clean_err:
+            if e_now <= clean_err and not (band and band.significant):
                 note(f"e_all = {e_now:.4g} is at the level of clean data ({clean_err:.3g})")
                 break
+            if e_now <= clean_err:
+                note(
+                    f"e_all = {e_now:.4g} is within the level of clean data ({clean_err:.3g}), "
+                    f"but a band is not: {band.describe()}: screening"
+                )
             sig = compute_signatures(current.residuals, _speeds(ds, sim), radius, form=form)
             cands = candidates(sim.scenario_for(Job(0)), ds, sig, known_profile=(form == "time"))
             done = {a.candidate.label for a in accepted}
@@ -678,9 +688,12 @@ def run_loop(
             current.residuals, _speeds(ds, sim), radius, form, clean_err, offsets
         )
         structured = structure_left(remaining, error_after, clean_err)
+        banded = bool(band and band.significant)  # of the final model's last calibration
+        if banded:
+            remaining.append(band.as_remaining())
         verdict = decide_verdict(
             bool(accepted), error_before["all"], error_after["all"], clean_before, clean_err,
-            structured,
+            structured, banded,
         )  # fmt: skip
         unexplained = [] if verdict != "unexplained" else remaining
         note(
@@ -726,6 +739,14 @@ def run_loop(
         )
     finally:
         sim.close()
+
+
+def _band(obj: Objective, ev: Evaluation, cal: _Calibration, quantile: float) -> BandGate | None:
+    """Whittle form: :func:`vbi.loop.band_excess.band_gate` of ``ev`` against the
+    calibration's clean draws (None in the other forms)."""
+    if obj.form != "whittle" or not cal.residual_sets:
+        return None
+    return band_gate(ev.residuals, cal.residual_sets, obj.channels, quantile)
 
 
 def level_direction(obj: Objective, ev: Evaluation, h: float = 1e-4) -> np.ndarray:
@@ -840,6 +861,7 @@ def decide_verdict(
     clean_before: float,
     clean_after: float,
     structured: bool,
+    band_excess: bool = False,
 ) -> str:
     """The loop's verdict from its calibration (module docstring).
 
@@ -854,13 +876,19 @@ def decide_verdict(
     structured : bool
         The signature stage sees structure in the final residual (a line family, an impulsive
         channel).
+    band_excess : bool
+        The final residual has a band-local level change beyond the clean draws'
+        (:func:`vbi.loop.band_excess.band_gate`): structure, whatever ``e_all``.
 
     Returns
     -------
     str
-        ``"clean"`` (nothing added, ``error_before <= clean_before``), ``"explained"`` (added,
-        and ``error_after <= clean_after`` or no structure left) or ``"unexplained"``.
+        ``"clean"`` (nothing added, ``error_before <= clean_before``, no band excess),
+        ``"explained"`` (added, no band excess, and ``error_after <= clean_after`` or no
+        structure left) or ``"unexplained"``.
     """
+    if band_excess:
+        return "unexplained"
     if not accepted:
         return "clean" if error_before <= clean_before else "unexplained"
     if error_after <= clean_after or not structured:

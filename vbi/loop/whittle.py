@@ -95,6 +95,7 @@ __all__ = [
     "expected_spectrum",
     "level_error_sq",
     "level_resolution",
+    "level_scores",
     "residual_slopes",
     "tapered_periodogram",
     "whittle_residual",
@@ -548,3 +549,17 @@ def level_resolution(
     )
     db = 10.0 / math.log(10.0)
     return sd * db, claimed * db
+
+
+def level_scores(
+    periodogram_: ArrayLike, expected: ArrayLike, nu: float = math.inf
+) -> NDArray[np.float64]:
+    """Score of the log-level of each ordinate, ``d log L / d log a`` at ``a = 1`` for ``I_k =
+    a S_k U_k``: ``u - 1`` for exponential ordinates, ``nu (u - 1) / (nu + 2 u)`` for ``U ~
+    F(2, nu)`` (bounded by ``nu / 2``: one outlying ordinate cannot dominate); mean 0 on clean
+    ordinates, variance the Fisher information ``1`` or ``nu / (nu + 4)`` (module docstring).
+    It is ``-r g`` of :func:`deviance_residuals` and :func:`residual_slopes`."""
+    u = np.maximum(np.asarray(periodogram_, float), 1e-300) / np.asarray(expected, float)
+    if not math.isfinite(nu):
+        return u - 1.0
+    return nu * (u - 1.0) / (nu + 2.0 * u)

@@ -1,0 +1,100 @@
+"""The band-local gate of the Whittle form (vbi.loop.band_excess; issue 21).
+
+Clean records are periodogram ordinates about the expected spectrum: exponential (Whittle
+1953; Percival and Walden 1993, ch. 6), or ``F(2, nu)`` against a spectrum estimated from a
+three-draw ensemble (``nu = 11.17``, vbi.loop.whittle.ensemble_dof), as in the loop. A mode
+the model lacks multiplies a few ordinates of one channel in every passage by a factor ``a``.
+"""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from vbi.loop.band_excess import band_gate, band_scan, gumbel_exceedance
+from vbi.loop.whittle import WhittleTerms
+
+CHANNELS = ("body", "axle", "bridge_a", "bridge_u")
+PASSAGE_HZ = (0.25, 0.30, 0.35)  # ordinate spacing of three passages (records of 8, 6.7, 5.7 s)
+NU = 11.17  # ensemble_dof of three draws
+
+
+def _record(rng, factor=1.0, band=(9.8, 10.5), channel="body", nu=NU):
+    """Three passages, four channels, ordinates 0.5-20 Hz (``u`` exponential, or ``F(2, nu)``
+    with the expected spectrum a mean of ``nu / 2`` exponentials); ``factor`` on the ordinates
+    of ``band`` of ``channel``."""
+    out = []
+    for df in PASSAGE_HZ:
+        f = np.arange(0.5, 20.0, df)
+        chans = {}
+        for c in CHANNELS:
+            i = rng.exponential(size=f.size)
+            s = np.ones(f.size) if math.isinf(nu) else rng.chisquare(nu, size=f.size) / nu
+            if c == channel:
+                i = np.where((f >= band[0]) & (f <= band[1]), factor * i, i)
+            chans[c] = SimpleNamespace(whittle=WhittleTerms(f, i, s, np.zeros(f.size), 3, nu))
+        out.append(SimpleNamespace(channels=chans))
+    return out
+
+
+def test_the_band_score_is_standard_normal_on_clean_ordinates_and_follows_a_level():
+    # one window over the whole channel: z = sum (u - 1) / sqrt(N) of N exponential ordinates
+    # (the score of the log-level and its Fisher information) is N(0, 1) on clean records and
+    # (a - 1) sqrt(N) in the mean for a level a. Measured (400 records, N = 199): mean 0.10
+    # (its sd 0.05), sd 1.02; a = 1.2: mean 2.89 (sd 1.15 / 10) against 0.2 sqrt(199) = 2.82
+    rng = np.random.default_rng(3)
+    n = sum(np.arange(0.5, 20.0, df).size for df in PASSAGE_HZ)
+    clean = [band_scan(_record(rng, nu=math.inf), ["axle"], half_width=100.0) for _ in range(400)]
+    z = np.array([b.z for b in clean])
+    assert all(b.n_ordinates == n for b in clean)
+    assert abs(float(np.mean(z))) < 0.2 and float(np.std(z)) == pytest.approx(1.0, abs=0.1)
+    full = (0.0, 30.0)
+    up = [band_scan(_record(rng, 1.2, full, "axle", math.inf), ["axle"], 100.0) for _ in range(100)]
+    assert float(np.mean([b.z for b in up])) == pytest.approx(0.2 * math.sqrt(n), abs=0.35)
+
+
+def test_a_strong_band_excess_is_located():
+    # factor 10 on 9.8-10.5 Hz of the body channel (6-8 ordinates): the largest window over
+    # all channels is the body's and centred in the band in 198 of 200 records (measured; one
+    # record's exponential ordinates can hide a peak: 10 E is below 1 for E < 0.1)
+    rng = np.random.default_rng(4)
+    found = 0
+    for _ in range(200):
+        b = band_scan(_record(rng, factor=10.0))
+        found += b.channel == "body" and 9.3 <= 0.5 * (b.low_hz + b.high_hz) <= 11.0
+    assert found >= 192, found
+
+
+def test_gumbel_exceedance_is_the_predictive_probability_of_a_new_maximum():
+    # for Gumbel maxima the pivot is exact: a new maximum's probability among 8 clean ones is
+    # uniform, P(p < 0.05) = 0.05 (measured 0.049 over 4000; the plug-in law with the
+    # estimated parameters: 0.10). Beyond the Monte Carlo's largest replicate the plug-in law
+    # takes over, continuous there.
+    rng = np.random.default_rng(0)
+    x = rng.gumbel(2.0, 0.5, size=(4000, 9))
+    p = np.array([gumbel_exceedance(r[8], r[:8]) for r in x])
+    assert float(np.mean(p < 0.05)) == pytest.approx(0.05, abs=0.012)
+    clean = rng.gumbel(size=8)
+    far = [gumbel_exceedance(v, clean) for v in (30.0, 40.0)]
+    assert 0.0 < far[1] < far[0] < 1.0 / 40_000
+    assert gumbel_exceedance(1.0, [1.0, 1.0, 1.0]) == 1.0
+
+
+def test_the_gate_rarely_passes_clean_records_and_passes_a_band_excess():
+    # the loop's use: 8 clean draws of the current model, four channels, quantile 0.95 (a
+    # Bonferroni share of 0.0125 a channel), F(2, nu) ordinates. Measured over 400 clean
+    # records: passed in 6 (1.5 %); a factor 5 on 9.8-10.5 Hz of the body channel (6-8
+    # ordinates; the independent half car's bending has ratios 2.3-6.2 there): in 122 of 200.
+    # Here 120 and 60 (measured 0 and 33)
+    rng = np.random.default_rng(7)
+    false = hit = 0
+    for k in range(120):
+        clean = [_record(rng) for _ in range(8)]
+        false += band_gate(_record(rng), clean, CHANNELS).significant
+        if k < 60:
+            hit += band_gate(_record(rng, factor=5.0), clean, CHANNELS).significant
+    assert false <= 6, false  # 5 %
+    assert hit >= 28, hit

@@ -14,7 +14,7 @@ same maximum on the loop's clean draws through the law of maxima
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -22,9 +22,17 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from vbi.loop.residual import PassageResidual
+from vbi.loop.signatures import LineFamily
 from vbi.loop.whittle import level_scores
 
-__all__ = ["BandExcess", "BandGate", "band_gate", "band_scan", "gumbel_exceedance"]
+__all__ = [
+    "BandExcess",
+    "BandGate",
+    "band_family",
+    "band_gate",
+    "band_scan",
+    "gumbel_exceedance",
+]
 
 #: half-width of the band scan's windows relative to their centre frequency: the half-power
 #: band ``2 zeta f`` of a mode of up to 4 % damping (at least the channel's ordinate spacing)
@@ -48,6 +56,10 @@ class BandExcess:
         the model lacks.
     n_ordinates : int
         Ordinates in the window over all passages.
+    centre_hz : float
+        The window's centre [Hz].
+    ratio_db : float
+        ``10 log10`` of the mean ratio ``I_k / S_k`` over the window.
     """
 
     channel: str
@@ -55,6 +67,8 @@ class BandExcess:
     high_hz: float
     z: float
     n_ordinates: int
+    centre_hz: float = math.nan
+    ratio_db: float = math.nan
 
 
 def band_scan(
@@ -80,7 +94,7 @@ def band_scan(
     BandExcess or None
         None when no channel has Whittle terms.
     """
-    by: dict[str, list[tuple[NDArray, NDArray, NDArray, float]]] = {}
+    by: dict[str, list[tuple[NDArray, NDArray, NDArray, float, NDArray]]] = {}
     for r in residuals:
         for c, cr in r.channels.items():
             t = cr.whittle
@@ -90,7 +104,8 @@ def band_scan(
             info = 1.0 if not math.isfinite(nu) else nu / (nu + 4.0)
             spacing = float(np.min(np.diff(t.frequency_hz))) if t.n_ordinates > 1 else 0.0
             s = level_scores(t.periodogram, t.expected, nu)
-            by.setdefault(c, []).append((t.frequency_hz, s, np.full(s.size, info), spacing))
+            u = t.periodogram / t.expected
+            by.setdefault(c, []).append((t.frequency_hz, s, np.full(s.size, info), spacing, u))
     best: BandExcess | None = None
     for c, parts in by.items():
         f = np.concatenate([p[0] for p in parts])
@@ -99,6 +114,7 @@ def band_scan(
         s = np.concatenate([p[1] for p in parts])[order]
         info = np.concatenate([p[2] for p in parts])[order]
         spacing = max(p[3] for p in parts)
+        u = np.concatenate([p[4] for p in parts])[order]
         cs = np.concatenate([[0.0], np.cumsum(s)])
         ci = np.concatenate([[0.0], np.cumsum(info)])
         hw = np.maximum(half_width * f, spacing)
@@ -107,8 +123,15 @@ def band_scan(
         z = (cs[hi] - cs[lo]) / np.sqrt(np.maximum(ci[hi] - ci[lo], 1e-300))
         k = int(np.argmax(np.abs(z)))
         if best is None or abs(z[k]) > abs(best.z):
+            ratio = float(np.mean(u[lo[k] : hi[k]]))
             best = BandExcess(
-                c, float(f[lo[k]]), float(f[hi[k] - 1]), float(z[k]), int(hi[k] - lo[k])
+                c,
+                float(f[lo[k]]),
+                float(f[hi[k] - 1]),
+                float(z[k]),
+                int(hi[k] - lo[k]),
+                float(f[k]),
+                10.0 * math.log10(max(ratio, 1e-300)),
             )
     return best
 
@@ -244,3 +267,28 @@ def band_gate(
             sig = len(names) * p < 1.0 - quantile
             best = BandGate(rec, float(np.max(cl)), p, len(names), sig)
     return best
+
+
+def band_family(gate: BandGate, speeds_mps: Mapping[str, float]) -> LineFamily:
+    """The gate's band as a line family of kind ``"band_excess"`` (the same window in every
+    passage ``speeds_mps`` names), so that the candidates read it as they read a
+    speed-independent line: the start of a body mode's frequency
+    (:func:`vbi.loop.effects.candidates`)."""
+    e = gate.excess
+    names = tuple(speeds_mps)
+    return LineFamily(
+        kind="band_excess",
+        order=None,
+        order_estimate=math.nan,
+        frequency_hz=e.centre_hz,
+        passages=names,
+        speeds_mps=tuple(float(speeds_mps[n]) for n in names),
+        frequencies_hz=tuple(e.centre_hz for _ in names),
+        channels=(e.channel,),
+        order_rms_hz=math.nan,
+        constant_rms_hz=0.0,
+        speed_exponent=0.0,
+        tolerance_hz=0.5 * (e.high_hz - e.low_hz),
+        excess_db=e.ratio_db,
+        lines=(),
+    )

@@ -40,7 +40,7 @@ import math
 import os
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -48,7 +48,7 @@ import numpy as np
 import pandas as pd
 
 from vbi.loop.band import band_limit, lowpass
-from vbi.loop.band_excess import BandGate, band_gate
+from vbi.loop.band_excess import BandGate, band_family, band_gate
 from vbi.loop.character import describe
 from vbi.loop.dataset import Dataset, load_dataset
 from vbi.loop.effects import Candidate, candidates, expand, layout, vehicle_model
@@ -605,6 +605,8 @@ def run_loop(
                     f"but a band is not: {band.describe()}: screening"
                 )
             sig = compute_signatures(current.residuals, _speeds(ds, sim), radius, form=form)
+            if band is not None and band.significant:  # its window: evidence of a mode
+                sig = replace(sig, families=[*sig.families, band_family(band, _speeds(ds, sim))])
             cands = candidates(sim.scenario_for(Job(0)), ds, sig, known_profile=(form == "time"))
             done = {a.candidate.label for a in accepted}
             cands = [c for c in cands if c.label not in done]

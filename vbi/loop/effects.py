@@ -611,9 +611,12 @@ def _flexible_body(
     lo, hi = BODY_MODE_BAND_HZ
     fams = [] if sig is None else [f for f in sig.families if f.kind != "wheel_order"]
     fams = [f for f in fams if lo <= f.frequency_hz <= hi]
-    fams.sort(key=lambda f: (f.kind != "speed_independent", -f.excess_db))
+    # a speed-independent line or a band-local excess beyond the clean draws' (the Whittle
+    # form's band gate, vbi.loop.band_excess) is evidence of a mode; other lines only starts
+    evidence = ("speed_independent", "band_excess")
+    fams.sort(key=lambda f: (f.kind not in evidence, -f.excess_db))
     peaks = list(dict.fromkeys(round(float(f.frequency_hz), 2) for f in fams))[:BODY_MODE_STARTS]
-    f0 = peaks[0] if peaks and fams[0].kind == "speed_independent" else None
+    f0 = peaks[0] if peaks and fams[0].kind in evidence else None
 
     def overrides(v: dict[str, float], sc: Scenario) -> dict[str, Any]:
         body = {
@@ -638,7 +641,7 @@ def _flexible_body(
         ),
         overrides,
         prior=8.0 if f0 is not None else 0.0,
-        why=f"speed-independent line at {f0:g} Hz" if f0 is not None else "",
+        why=f"{fams[0].kind.replace('_', ' ')} at {f0:g} Hz" if f0 is not None else "",
     )
 
 

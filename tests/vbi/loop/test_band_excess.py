@@ -98,3 +98,42 @@ def test_the_gate_rarely_passes_clean_records_and_passes_a_band_excess():
             hit += band_gate(_record(rng, factor=5.0), clean, CHANNELS).significant
     assert false <= 6, false  # 5 %
     assert hit >= 28, hit
+
+
+def test_a_significant_band_starts_the_body_mode_of_the_independent_half_car(tmp_path):
+    # the gate's window as a line family of kind "band_excess": the body-mode candidate of
+    # the loop's catalogue starts its frequency at the window's centre, with the prior of a
+    # speed-independent line (the profile-unknown bending's 9.89-10.49 Hz, centre 10.19 Hz)
+    import independent_half_car as ihc
+
+    from vbi.loop.band_excess import BandExcess, BandGate, band_family
+    from vbi.loop.dataset import load_dataset
+    from vbi.loop.effects import candidates
+    from vbi.loop.signatures import BroadbandSignature, Signatures
+    from vbi.scenario import load_scenario
+
+    ds = load_dataset(ihc.make_dataset(tmp_path / "d", profile_known=False, seed=5).folder)
+    sc = load_scenario(ds.scenario)
+    gate = BandGate(
+        BandExcess("carbody_front_az_mps2", 9.89, 10.49, 4.26, 8, 10.19, 5.1), 2.65, 1e-3, 4, True
+    )
+    speeds = {p.name: p.overrides["vehicle.speed_kmh"] / 3.6 for p in ds.passages}
+    fam = band_family(gate, speeds)
+    assert fam.kind == "band_excess" and fam.passages == tuple(speeds)
+    assert fam.tolerance_hz == pytest.approx(0.30)
+    sig = Signatures([], [fam], BroadbandSignature("none", 0.0, (), {}), [])
+    body = next(
+        c
+        for c in candidates(sc, ds, sig, known_profile=False)
+        if c.effect == "car_body_flexibility"
+    )
+    assert body.prior > 0.0 and "band excess at 10.19 Hz" in body.why
+    assert body.parameters[0].start == pytest.approx(10.19)
+    # without the band: no evidence, the mode starts at the band's default
+    plain = Signatures([], [], BroadbandSignature("none", 0.0, (), {}), [])
+    body = next(
+        c
+        for c in candidates(sc, ds, plain, known_profile=False)
+        if c.effect == "car_body_flexibility"
+    )
+    assert body.prior == 0.0

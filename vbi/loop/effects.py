@@ -574,6 +574,8 @@ BODY_MODE_BAND_HZ = (3.0, 40.0)
 #: lines of that band (speed-independent first, then by excess) the frequency starts from: each
 #: start costs a simulation per passage, and a comb of lines would otherwise cost dozens
 BODY_MODE_STARTS = 4
+#: the line families that are evidence of a body mode (the others only start its frequency)
+EVIDENCE = {"speed_independent": "speed-independent line", "band_excess": "band excess"}
 
 
 def _sensor_positions(model: LinearVehicleModel) -> list[float]:
@@ -613,10 +615,9 @@ def _flexible_body(
     fams = [f for f in fams if lo <= f.frequency_hz <= hi]
     # a speed-independent line or a band-local excess beyond the clean draws' (the Whittle
     # form's band gate, vbi.loop.band_excess) is evidence of a mode; other lines only starts
-    evidence = ("speed_independent", "band_excess")
-    fams.sort(key=lambda f: (f.kind not in evidence, -f.excess_db))
+    fams.sort(key=lambda f: (f.kind not in EVIDENCE, -f.excess_db))
     peaks = list(dict.fromkeys(round(float(f.frequency_hz), 2) for f in fams))[:BODY_MODE_STARTS]
-    f0 = peaks[0] if peaks and fams[0].kind in evidence else None
+    f0 = peaks[0] if peaks and fams[0].kind in EVIDENCE else None
 
     def overrides(v: dict[str, float], sc: Scenario) -> dict[str, Any]:
         body = {
@@ -641,7 +642,7 @@ def _flexible_body(
         ),
         overrides,
         prior=8.0 if f0 is not None else 0.0,
-        why=f"{fams[0].kind.replace('_', ' ')} at {f0:g} Hz" if f0 is not None else "",
+        why=f"{EVIDENCE[fams[0].kind]} at {f0:g} Hz" if f0 is not None else "",
     )
 
 

@@ -163,7 +163,11 @@ def test_profile_unknown_out_of_round_wheel_is_found_with_its_order(tmp_path):
     # against the clean level 0.375; front order 3 screened first, explains 0.874, what it
     # leaves (0.061 of |r|^2) within its chance threshold 0.083, screening stops (60
     # simulations); accepted order 3, amplitude 1.63e-4 m (-18 %), e_all -> 0.295 within the
-    # new level 0.399: explained
+    # new level 0.399: explained. Again with each clean draw on its own Jacobian and the band
+    # gate (2026-12-24, 1 worker, load 2-3: passed in 781 s, 174 simulations): the same fit
+    # (the chance threshold of the screening 0.0333 of |r|^2, was 0.083; the level's 0.0778,
+    # was 0.273); the band gate before: body 16.8-17.5 Hz z = +5.08 (the order's line, P =
+    # 0.00015 x 4), after: none (axle 2.22-2.79 Hz, P = 0.13 x 4)
     report = _loop(_dataset(tmp_path, "oor", "out_of_round_wheel", known=False))
     assert report.form == "whittle"
     first = _first(report, "wheel_out_of_roundness", "front")

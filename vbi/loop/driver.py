@@ -640,6 +640,14 @@ def run_loop(
                 if round_ == 0 and form == "whittle" and threshold > level_chance:
                     # the screened candidates set a higher threshold: the claim follows it
                     resolution = _stated_resolution(obj, current, gate, threshold, note)
+                if base <= threshold:
+                    # a fit's gain is what it removes of the residual above its noise floor:
+                    # none can beat a threshold the whole of it does not
+                    note(
+                        f"  the residual above its noise floor ({base:.3g} of |r|^2) is within "
+                        f"the chance threshold {threshold:.3g}: no candidate can pass"
+                    )
+                    break
                 screened.sort(key=lambda s: -s[0])
                 for k, (_score, _frac, c, x1, _, done_) in enumerate(screened):
                     if done_ or fitted >= max_candidates:

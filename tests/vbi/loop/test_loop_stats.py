@@ -111,7 +111,16 @@ def test_profile_unknown_stated_resolution_twice_found_a_quarter_not_claimed(tmp
     # and then the level screened (0.813 explained, 1.25 > 0.281 of |r|^2), accepted factor
     # 2.102 (6.45 dB, +7 %), e_all -> 0.339 within the new level 0.412: explained, 273
     # simulations, 1141 s. A quarter (0.75 dB, factor 1.090): e_all 0.358 within 0.368, clean,
-    # nothing claimed (33 simulations, 130 s)
+    # nothing claimed (33 simulations, 130 s). With each clean draw projected on its own
+    # Jacobian (the chance of the record's rows was mostly the signed roots' mean) and the
+    # band gate (2026-12-24, 1 worker, load 2-3: passed in 820 s): the level's chance
+    # threshold 0.0729 (was 0.273), so the gate decides: the loop claims 2.12 dB. Clean: e_all
+    # 0.301 within 0.376, no band (axle 2.22-2.79 Hz, P = 0.13 x 4), clean, 33 simulations.
+    # Twice (4.24 dB, amplitude factor 1.63): e_all 0.897 against 0.371, the level screened
+    # first (0.778 explained; the body's band at 2.22-2.79 Hz z = +6.27 also passes the band
+    # gate), accepted 1.707 (4.65 dB, +10 %), e_all -> 0.319 within 0.406, explained, 192
+    # simulations. A quarter (0.53 dB, factor 1.063): e_all 0.339 within 0.371, band P =
+    # 0.032 x 4 (not past 0.05), clean, 33 simulations
     clean = _loop(_dataset(tmp_path, "clean", known=False))
     assert clean.verdict == "clean" and clean.effects == []
     sd_db, res_db = clean.resolution_db

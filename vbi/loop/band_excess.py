@@ -37,6 +37,8 @@ __all__ = [
 #: half-width of the band scan's windows relative to their centre frequency: the half-power
 #: band ``2 zeta f`` of a mode of up to 4 % damping (at least the channel's ordinate spacing)
 SCAN_HALF_WIDTH = 0.04
+#: the band gate's share of the clean records' false-alarm rate ``1 - quantile``
+GATE_SHARE = 0.2
 #: Euler's constant: the mean of the standard Gumbel law
 EULER_GAMMA = 0.5772156649015329
 
@@ -200,7 +202,7 @@ class BandGate:
     n_channels : int
         Channels tested (the Bonferroni factor).
     significant : bool
-        ``n_channels probability < 1 - quantile``.
+        ``n_channels probability < GATE_SHARE (1 - quantile)``.
     """
 
     excess: BandExcess
@@ -244,8 +246,12 @@ def band_gate(
     Per channel, the record's largest ``|z|`` (:func:`band_scan`) against the clean draws'
     largest ``|z|`` on the same ordinates (the calibration's records of the current model):
     its :func:`gumbel_exceedance`. The channel of smallest probability is reported, and the
-    gate is passed when that probability times the number of channels is below ``1 -
-    quantile`` (the clean-data quantile of the loop's other gate).
+    gate is passed when that probability times the number of channels is below
+    :data:`GATE_SHARE` times ``1 - quantile``: the loop's other gate, ``e_all`` past the
+    clean-data quantile, already passes ``1 - quantile`` of clean records (more with eight
+    draws), and this second look must add only a share of it. Measured on the independent
+    half car's clean records (2026-12-24): a lone 3-ordinate window at 59 Hz on the axle
+    channel at P = 0.012 x 4 = 0.048 (past 0.05, not past 0.01); its bending at 0.001 x 4.
 
     Returns
     -------
@@ -264,7 +270,7 @@ def band_gate(
         cl = np.abs([b.z for b in zs])
         p = gumbel_exceedance(abs(rec.z), cl)
         if best is None or p < best.probability:
-            sig = len(names) * p < 1.0 - quantile
+            sig = len(names) * p < GATE_SHARE * (1.0 - quantile)
             best = BandGate(rec, float(np.max(cl)), p, len(names), sig)
     return best
 

@@ -84,20 +84,21 @@ def test_gumbel_exceedance_is_the_predictive_probability_of_a_new_maximum():
 
 
 def test_the_gate_rarely_passes_clean_records_and_passes_a_band_excess():
-    # the loop's use: 8 clean draws of the current model, four channels, quantile 0.95 (a
-    # Bonferroni share of 0.0125 a channel), F(2, nu) ordinates. Measured over 400 clean
-    # records: passed in 6 (1.5 %); a factor 5 on 9.8-10.5 Hz of the body channel (6-8
-    # ordinates; the independent half car's bending has ratios 2.3-6.2 there): in 122 of 200.
-    # Here 120 and 60 (measured 0 and 33)
+    # the loop's use: 8 clean draws of the current model, four channels, quantile 0.95 and
+    # the gate's share 0.2 of it (a Bonferroni share of 0.0025 a channel), F(2, nu)
+    # ordinates. Measured over 400 clean records: passed in 0 (at a share of 1: in 6); a
+    # factor 5 on 9.8-10.5 Hz of the body channel (6-8 ordinates; the independent half car's
+    # bending has ratios 2.3-6.2 there) in 59 of 200, a factor 8 in 57 of 100, 10 in 72 of
+    # 100. Here 120 and 60 records (measured 0 and 38)
     rng = np.random.default_rng(7)
     false = hit = 0
     for k in range(120):
         clean = [_record(rng) for _ in range(8)]
         false += band_gate(_record(rng), clean, CHANNELS).significant
         if k < 60:
-            hit += band_gate(_record(rng, factor=5.0), clean, CHANNELS).significant
-    assert false <= 6, false  # 5 %
-    assert hit >= 28, hit
+            hit += band_gate(_record(rng, factor=8.0), clean, CHANNELS).significant
+    assert false <= 3, false  # 2.5 %
+    assert hit >= 26, hit  # 3 binomial sd below 38
 
 
 def test_a_significant_band_starts_the_body_mode_of_the_independent_half_car(tmp_path):

@@ -187,23 +187,27 @@ def test_profile_unknown_out_of_round_wheel_is_found_with_its_order(tmp_path):
 @pytest.mark.slow
 @pytest.mark.xfail(
     strict=True,
-    reason="the bending's imprint on the periodogram is within one profile draw's scatter: "
-    "e_all 0.311 within the clean level 0.371, verdict clean, never screened (measured "
-    "2026-12-24)",
+    reason="the bending is seen but cannot be claimed: its band passes the band gate (body "
+    "9.89-10.5 Hz, z = +4.26, P = 0.001 x 4), but the whole residual above its noise floor "
+    "(0.097 of |r|^2) is within the chance threshold 0.0997 that the level candidate's "
+    "clean draws set (margin 3 x the largest of any screened candidate): verdict "
+    "unexplained, the band named (measured 2026-12-24)",
 )
 def test_profile_unknown_car_body_bending_is_found_within_5_percent(tmp_path):
     # the independent model's 9.5 Hz, 2 % bending mode of a uniform 15.5 m body, seen by the
     # accelerometer above the front suspension (0.016-0.023 m/s^2 against 0.01 noise).
-    # Measured (2026-12-24, seed 5, 1 worker, load 2-3: failed in 115 s, 33 simulations):
-    # e_all 0.311 within the 95 % clean level 0.371 of 8 profile-and-noise draws, so the loop
-    # stops before screening (verdict clean). The cause, probed on the same run: the body
-    # channel resolves 0.25-12.1 Hz in 49 ordinates per passage (records of about 8 s); its
-    # e_c 0.418 lies inside its own clean draws' 0-0.631 (95 %: 0.585); in 8.5-10.5 Hz (21
-    # ordinates over the three passages) the record's excess deviance is +1.47 against the
-    # clean draws' -14.3 to +0.51 (the highest of nine, not beyond chance). The signature
-    # stage does see a line at 9.77 Hz on the body channel (12 m/s passage, 6.2 dB over the
-    # model's Welch spectrum), but in this form no gate reads it: a band-local statistic on
-    # the signatures' lines would be needed (not built)
+    # Measured before the band gate (2026-12-24, 115 s): e_all 0.311 within the 95 % clean
+    # level 0.371 of 8 profile-and-noise draws, so the loop stopped before screening (verdict
+    # clean); the body channel's ratios I/S in 9.9-10.5 Hz are 2.3-4.7 in all three passages.
+    # With the band gate (2026-12-24, 1 worker, load 2-3: xfailed in 327 s, 123 simulations):
+    # the body channel's 9.89-10.5 Hz window scores z = +4.26 over 8 ordinates against its
+    # clean draws' largest 2.65 (P = 0.001 x 4 channels), so the loop screens: the body mode
+    # from 10.19 Hz explains 0.093 of the residual, the level 0.081, and the screening stops;
+    # the residual above its noise floor, 0.097 of |r|^2, is within the chance threshold
+    # 0.0997 (3 x the level direction's largest clean gain 0.033: one profile draw's level
+    # against another's), so no candidate can pass: nothing added, verdict unexplained with
+    # the band listed. Judged against its own clean gains (a per-candidate threshold, with a
+    # union bound over the candidates) the body mode could pass; not built
     report = _loop(_dataset(tmp_path, "bend_u", "car_body_bending", known=False))
     assert report.form == "whittle"
     first = _first(report, "car_body_flexibility")

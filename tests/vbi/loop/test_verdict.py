@@ -30,7 +30,7 @@ def test_effects_added_are_explained_within_the_level_or_without_structure_left(
 def test_a_band_excess_beyond_the_clean_draws_is_structure_whatever_e_all():
     # the independent half car's profile-unknown bending (measured 2026-12-24): e_all 0.311
     # within the level 0.371, but the body channel's band score z = 4.26 in 9.89-10.49 Hz
-    # against its clean draws' largest 1.96-2.65 (P = 0.0043 over four channels)
+    # against its clean draws' largest 1.96-2.65 (P = 0.001 x 4 channels, past 0.2 x 0.05)
     assert decide_verdict(False, 0.311, 0.311, 0.371, 0.371, False) == "clean"
     assert decide_verdict(False, 0.311, 0.311, 0.371, 0.371, False, True) == "unexplained"
     assert decide_verdict(True, 0.311, 0.25, 0.371, 0.38, False, True) == "unexplained"

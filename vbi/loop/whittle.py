@@ -157,7 +157,7 @@ def residual_slopes(
     score of ``log S_k`` (half the deviance's derivative), of mean zero on clean ordinates
     (``E[u - 1] = 0`` for exponential ones): a clean record's residual is uncorrelated with
     its *own* Jacobian, not with another record's, whose rows carry the other ``g(u_k)``
-    (the chance gains of :class:`vbi.loop.driver` project each clean draw on its own rows).
+    (the chance gains of :mod:`vbi.loop.driver` project each clean draw on its own rows).
     """
     u = np.maximum(np.asarray(periodogram_, float), 1e-300) / np.asarray(expected, float)
     r = deviance_residuals(periodogram_, expected, nu)

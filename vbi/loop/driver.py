@@ -623,11 +623,14 @@ def run_loop(
                         rejected.append(Rejected(c.label, f"could not be simulated: {exc}", 0.0))
                         continue
                     screened.append((frac * (1.0 + 0.05 * c.prior), frac, c, x1, jac, False))
+                    own = cal.chance([jac], [ev0])
                     note(
-                        f"  screen {c.label}: explains {frac:.3f} of the residual "
-                        f"({sim.simulations} simulations)"
+                        f"  screen {c.label}: explains {frac:.3f} of the residual, "
+                        f"{frac * base:.3g} of |r|^2 (its clean draws' largest gain "
+                        f"{float(np.max(own)) if own.size else 0.0:.3g}; "
+                        f"{sim.simulations} simulations)"
                     )
-                    chance = np.maximum(chance, cal.chance([jac], [ev0]))  # screened so far
+                    chance = np.maximum(chance, own)  # over the screened so far
                     why = screen_stop(
                         frac, base, c.prior, margin * float(np.max(chance)) if chance.size else 0.0
                     )

@@ -91,7 +91,11 @@ def test_profile_unknown_irregularity_level_1_6_is_found_within_10_percent(tmp_p
     # level's safe screening step explains 0.772, what it leaves (0.172 of |r|^2) is within the
     # chance threshold 0.274, so screening stops there (51 simulations; every candidate, as
     # before, about 333); accepted factor 1.676 (+4.8 %), e_all 0.868 -> 0.320 against the new
-    # clean level 0.405: explained
+    # clean level 0.405: explained. Again with each clean draw on its own Jacobian and the band
+    # gate (2026-12-24, 1 worker, load 2: passed in 688 s, 192 simulations): the level's chance
+    # threshold 0.0765 (was 0.274), the body's 2.22-2.79 Hz band z = +6.12 (P = 2.5e-5 x 4);
+    # the level explains 0.772, beats 0.094 of |r|^2, screening stops (51 simulations);
+    # accepted 1.676 (+4.8 %), e_all 0.868 -> 0.320 within 0.405, no band left: explained
     report = _loop(_dataset(tmp_path, "level", "irregularity_level", known=False))
     assert report.form == "whittle"
     first = _first(report, "irregularity_level")

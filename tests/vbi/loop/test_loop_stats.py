@@ -150,7 +150,10 @@ def test_profile_known_car_body_bending_of_the_independent_model_is_found(tmp_pa
     # rest 0.025 or less: every candidate screened, 150 simulations); fitted 9.503 Hz (+0.04 %),
     # damping 0.0197 (-1.5 %), modal mass 7883 kg, length 14.99 m (the model's 15.5); e_all
     # -> 0 (below the noise: clipped). Before the held-out test's safe step it was rejected
-    # (leave-one-out gains -0.121, -0.374, 0.0014 of |r|^2: the plain step overshot)
+    # (leave-one-out gains -0.121, -0.374, 0.0014 of |r|^2: the plain step overshot). Again on
+    # the final code of 2026-12-24 (1 worker, load 2: passed in 588 s, 309 simulations): the
+    # same fit (the body mode's gain 2.85e-4 of |r|^2 against its own clean draws' largest
+    # 9.9e-7), e_all 0.0240 -> 0: explained
     report = _loop(_dataset(tmp_path, "bend", "car_body_bending"))
     first = _first(report, "car_body_flexibility")
     assert first.parameters["frequency_hz"] == pytest.approx(9.5, rel=0.05)

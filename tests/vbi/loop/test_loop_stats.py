@@ -241,13 +241,15 @@ def test_profile_unknown_clean_records_get_nothing_added_in_19_of_20(tmp_path):
     # for the session's end. Tally: 5 of 20 run, nothing added on any; 2 of the 5 lie above
     # their 95 % level (a mismatch of the independent model the 8 own-model draws do not
     # cover), so their verdict is unexplained. Again on the code with the own-Jacobian chance
-    # and the band gate (2026-12-24, 1 worker, load 2-3, one draw at a time): draws 0 and 3-12
-    # (11 draws) nothing added on any; 10 clean (e_all within their levels 0.36-0.40, no band
-    # past the gate; 33 simulations, 92-148 s each); draw 5 (seed 305) 0.375 above 0.365,
-    # every candidate screened, the residual above its noise floor 0.141 of |r|^2 within the
-    # chance threshold 0.158: nothing can pass, verdict unexplained (258 simulations, 881 s);
-    # draw 13 (313) 0.483 above 0.373, screening, stopped for the session's end; draws 1 and 2
-    # not re-run. The full test has not run
+    # and the band gate (2026-12-24, 1 worker, load 2-3, one draw at a time): draws 0, 3-12
+    # and 14-17 (15 draws) nothing added on any; 13 clean (e_all within their levels
+    # 0.36-0.40, no band past the gate; 33 simulations, 92-148 s each); draw 5 (seed 305)
+    # 0.375 above 0.365, every candidate screened, the residual above its noise floor 0.141 of
+    # |r|^2 within the chance threshold 0.158: nothing can pass, verdict unexplained (258
+    # simulations, 881 s); draw 16 (316) 0.379 above 0.372, nonlinear contact's gain 0.0537
+    # against 0.14, unexplained (420 simulations, 1364 s; an axle band at 66.6-67.5 Hz, P =
+    # 0.0038 x 4, not past the gate's 0.01); draw 13 (313) 0.483 above 0.373, stopped while
+    # screening; draws 1, 2, 18 and 19 not run on this code. The full test has not run
     added = []
     for k in range(20):
         report = _loop(_dataset(tmp_path, f"clean{k}", known=False, seed=300 + k))

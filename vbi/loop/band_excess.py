@@ -32,6 +32,7 @@ __all__ = [
     "band_gate",
     "band_scan",
     "gumbel_exceedance",
+    "window_score",
 ]
 
 #: half-width of the band scan's windows relative to their centre frequency: the half-power
@@ -73,6 +74,54 @@ class BandExcess:
     ratio_db: float = math.nan
 
 
+def _channel_scores(
+    residuals: Sequence[PassageResidual], channels: Sequence[str] | None
+) -> dict[str, tuple[NDArray, NDArray, NDArray, float, NDArray]]:
+    """Per channel with Whittle terms, pooled over the passages and sorted by frequency: the
+    ordinates' frequencies [Hz], level scores (:func:`level_scores`), their information, the
+    largest ordinate spacing [Hz] and the ratios ``I / S``."""
+    by: dict[str, list[tuple[NDArray, NDArray, NDArray, float, NDArray]]] = {}
+    for r in residuals:
+        for c, cr in r.channels.items():
+            t = cr.whittle
+            if t is None or not t.n_ordinates or (channels is not None and c not in channels):
+                continue
+            nu = getattr(t, "dof", math.inf)
+            info = 1.0 if not math.isfinite(nu) else nu / (nu + 4.0)
+            spacing = float(np.min(np.diff(t.frequency_hz))) if t.n_ordinates > 1 else 0.0
+            s = level_scores(t.periodogram, t.expected, nu)
+            u = t.periodogram / t.expected
+            by.setdefault(c, []).append((t.frequency_hz, s, np.full(s.size, info), spacing, u))
+    out = {}
+    for c, parts in by.items():
+        f = np.concatenate([p[0] for p in parts])
+        order = np.argsort(f, kind="stable")
+        out[c] = (
+            f[order],
+            np.concatenate([p[1] for p in parts])[order],
+            np.concatenate([p[2] for p in parts])[order],
+            max(p[3] for p in parts),
+            np.concatenate([p[4] for p in parts])[order],
+        )
+    return out
+
+
+def window_score(
+    residuals: Sequence[PassageResidual], channel: str, low_hz: float, high_hz: float
+) -> float:
+    """The standardized score ``z`` of a level change on ``channel``'s ordinates in
+    ``[low_hz, high_hz]`` (every passage pooled, as :func:`band_scan` scores its windows): how
+    a fitted model leaves a window the gate found. NaN without ordinates there."""
+    parts = _channel_scores(residuals, [channel]).get(channel)
+    if parts is None:
+        return math.nan
+    f, s, info = parts[0], parts[1], parts[2]
+    inside = (f >= low_hz) & (f <= high_hz)
+    if not inside.any():
+        return math.nan
+    return float(np.sum(s[inside]) / math.sqrt(float(np.sum(info[inside]))))
+
+
 def band_scan(
     residuals: Sequence[PassageResidual],
     channels: Sequence[str] | None = None,
@@ -96,27 +145,8 @@ def band_scan(
     BandExcess or None
         None when no channel has Whittle terms.
     """
-    by: dict[str, list[tuple[NDArray, NDArray, NDArray, float, NDArray]]] = {}
-    for r in residuals:
-        for c, cr in r.channels.items():
-            t = cr.whittle
-            if t is None or not t.n_ordinates or (channels is not None and c not in channels):
-                continue
-            nu = getattr(t, "dof", math.inf)
-            info = 1.0 if not math.isfinite(nu) else nu / (nu + 4.0)
-            spacing = float(np.min(np.diff(t.frequency_hz))) if t.n_ordinates > 1 else 0.0
-            s = level_scores(t.periodogram, t.expected, nu)
-            u = t.periodogram / t.expected
-            by.setdefault(c, []).append((t.frequency_hz, s, np.full(s.size, info), spacing, u))
     best: BandExcess | None = None
-    for c, parts in by.items():
-        f = np.concatenate([p[0] for p in parts])
-        order = np.argsort(f, kind="stable")
-        f = f[order]
-        s = np.concatenate([p[1] for p in parts])[order]
-        info = np.concatenate([p[2] for p in parts])[order]
-        spacing = max(p[3] for p in parts)
-        u = np.concatenate([p[4] for p in parts])[order]
+    for c, (f, s, info, spacing, u) in _channel_scores(residuals, channels).items():
         cs = np.concatenate([[0.0], np.cumsum(s)])
         ci = np.concatenate([[0.0], np.cumsum(info)])
         hw = np.maximum(half_width * f, spacing)

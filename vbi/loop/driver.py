@@ -18,7 +18,9 @@ resonance), in the signatures' order until :func:`screen_stop` ends the screenin
 3. the improvement exceeds what clean data shows by chance: the largest improvement any screened
    candidate makes on clean synthetic passages (the current model plus fresh sensor-noise draws
    and, with an unknown profile, fresh irregularity draws), times a margin, and a floor of
-   practical size.
+   practical size; with the profile unknown and a band-local excess past its gate
+   (:mod:`vbi.loop.band_excess`), a fit that removes the band passes this test on that
+   evidence instead (:func:`_band_evidence`).
 
 It then adds the effect to the model and looks for the next one; it stops when none passes or
 the error is at the level of clean data. The verdict follows the calibration (issue 21): the
@@ -48,7 +50,7 @@ import numpy as np
 import pandas as pd
 
 from vbi.loop.band import band_limit, lowpass
-from vbi.loop.band_excess import BandGate, band_family, band_gate
+from vbi.loop.band_excess import BandGate, band_family, band_gate, window_score
 from vbi.loop.character import describe
 from vbi.loop.dataset import Dataset, load_dataset
 from vbi.loop.effects import Candidate, candidates, expand, layout, vehicle_model
@@ -92,6 +94,10 @@ class AcceptedEffect:
     #: first): ``effects`` (each one's ``before``, its value in the greedy sequence, and
     #: ``after``), ``e_all`` before and after
     refit: dict[str, Any] = field(default_factory=dict)
+    #: what resolved it beyond chance: ``"gain"`` (its gain past the chance threshold and
+    #: ``e_all`` down by ``min_improvement``), or the band-local excess its fit removed
+    #: (:func:`_band_evidence`)
+    evidence: str = "gain"
 
 
 @dataclass
@@ -171,6 +177,7 @@ class LoopReport:
                     "parameters": e.parameters,
                     "uncertainty": e.uncertainty,
                     "refit": e.refit,
+                    "evidence": e.evidence,
                 }
                 for e in self.effects
             ],
@@ -643,9 +650,11 @@ def run_loop(
                 if round_ == 0 and form == "whittle" and threshold > level_chance:
                     # the screened candidates set a higher threshold: the claim follows it
                     resolution = _stated_resolution(obj, current, gate, threshold, note)
-                if base <= threshold:
+                banded = bool(band and band.significant)
+                if base <= threshold and not banded:
                     # a fit's gain is what it removes of the residual above its noise floor:
-                    # none can beat a threshold the whole of it does not
+                    # none can beat a threshold the whole of it does not (a band-local
+                    # excess is judged on its band: _band_evidence)
                     note(
                         f"  the residual above its noise floor ({base:.3g} of |r|^2) is within "
                         f"the chance threshold {threshold:.3g}: no candidate can pass"
@@ -660,6 +669,7 @@ def run_loop(
                     result = _try(
                         obj, c, passages, x1, current, threshold, min_improvement, form, offsets,
                         accepted=accepted if joint_refit else (), declared=declared,
+                        band=_band_evidence(obj, cal, band, clean_quantile) if banded else None,
                     )  # fmt: skip
                     if isinstance(result, Rejected):
                         rejected.append(result)
@@ -694,6 +704,7 @@ def run_loop(
             note(
                 f"accept {found.candidate.label} {found.parameters}: e_all = "
                 f"{_errors(current.residuals, form, offsets)['all']:.4g}"
+                + ("" if found.evidence == "gain" else f" ({found.evidence})")
             )
         error_after = _errors(current.residuals, form, offsets)
         by_passage_after = {r.passage: _errors([r], form, offsets) for r in current.residuals}
@@ -760,6 +771,40 @@ def _band(obj: Objective, ev: Evaluation, cal: _Calibration, quantile: float) ->
     if obj.form != "whittle" or not cal.residual_sets:
         return None
     return band_gate(ev.residuals, cal.residual_sets, obj.channels, quantile)
+
+
+def _band_evidence(
+    obj: Objective, cal: _Calibration, gate: BandGate, quantile: float
+) -> Callable[[Evaluation], str | None]:
+    """The test of a fit against the significant band-local excess ``gate`` of the current
+    model: the fitted model ``ev`` resolves it when its own band gate (against the same clean
+    draws) passes no band, and the gate's window on its channel scores within the clean
+    draws' largest ``|z|`` there. Returns the evidence for the report, or None.
+
+    The band gate has taken the look over every window and channel into account (its Gumbel
+    law of the clean draws' maxima, :func:`vbi.loop.band_excess.band_gate`), so removing the
+    band is evidence a global gain cannot give: a few ordinates of one channel hardly move
+    ``|r|^2`` or ``e_all``, while a candidate's chance gain grows with its parameters over all
+    of them (the independent half car's bending with the profile unknown: 8 ordinates at z =
+    +4.26, a gain of 0.009 of |r|^2, within the body mode's own chance of about 0.009 on a
+    clean record)."""
+    e = gate.excess
+
+    def resolves(ev: Evaluation) -> str | None:
+        after = _band(obj, ev, cal, quantile)
+        if after is not None and after.significant:
+            return None
+        z = window_score(ev.residuals, e.channel, e.low_hz, e.high_hz)
+        if not math.isfinite(z) or abs(z) > gate.clean_max:
+            return None
+        return (
+            f"band-local excess removed: {e.channel} {e.low_hz:.3g}-{e.high_hz:.3g} Hz, z "
+            f"{e.z:+.3g} -> {z:+.3g} (clean draws' largest |z| {gate.clean_max:.3g}; P = "
+            f"{gate.probability:.2g} x {gate.n_channels} channels before, no band past the "
+            "gate after)"
+        )
+
+    return resolves
 
 
 def level_direction(obj: Objective, ev: Evaluation, h: float = 1e-4) -> np.ndarray:
@@ -934,11 +979,14 @@ def _try(
     *,
     accepted: Sequence[AcceptedEffect] = (),
     declared: list[dict] | None = None,
+    band: Callable[[Evaluation], str | None] | None = None,
 ) -> AcceptedEffect | Rejected:
     """Fit ``c`` and apply the three acceptance tests (module docstring); with ``accepted``
     effects, ``c`` is fitted alone (the greedy step, the others held) and then together with
     them (the joint refit, from the greedy values), and judged by the joint fit against the
-    current model."""
+    current model. ``band`` (a significant band-local excess of the current model, the
+    Whittle form): :func:`_band_evidence`, which :func:`_judge` consults for a gain the
+    global tests do not resolve."""
     n = len(obj.dataset.passages)
     try:
         res = fit(obj, c, passages, x0=x1)
@@ -946,7 +994,7 @@ def _try(
         return Rejected(c.label, f"fit failed: {exc}", 0.0)
     if not accepted:
         return _judge(obj, c, c, 0, passages, res, current, threshold, min_improvement, form,
-                      offsets)  # fmt: skip
+                      offsets, band=band)  # fmt: skip
     names = [p.name for p in obj.dataset.passages]
     joint = joint_candidate([a.candidate for a in accepted] + [c])
     now = np.concatenate([effect_vector(a.candidate, a.parameters, names) for a in accepted])
@@ -958,7 +1006,7 @@ def _try(
         except Exception as exc:  # noqa: BLE001 - a failed fit rejects the candidate
             return Rejected(c.label, f"joint fit failed: {exc}", 0.0)
         out = _judge(obj, c, joint, now.size, passages, res_joint, current, threshold,
-                     min_improvement, form, offsets, without)  # fmt: skip
+                     min_improvement, form, offsets, without, band=band)  # fmt: skip
     if isinstance(out, AcceptedEffect):
         before = _errors(res.evaluation.residuals, form, offsets)["all"]
         after = _errors(res_joint.evaluation.residuals, form, offsets)["all"]
@@ -1007,22 +1055,34 @@ def _judge(
     form: str,
     offsets: dict[str, float] | None,
     without: dict[int, Evaluation] | None = None,
+    *,
+    band: Callable[[Evaluation], str | None] | None = None,
 ) -> AcceptedEffect | Rejected:
     """The acceptance tests of ``c`` fitted as ``fitted`` (``c`` itself, or a joint candidate
     whose entries from ``first`` on are ``c``'s, with ``without`` the current model on each
-    passage alone), against the ``current`` model."""
+    passage alone), against the ``current`` model.
+
+    With ``band`` (:func:`_band_evidence` of a significant band-local excess), a gain within
+    the chance threshold, or an ``e_all`` that falls by less than ``min_improvement``, is
+    still accepted when the fit removes the band: the band gate has already taken the look
+    over every window and channel into account, and a change confined to a few ordinates
+    cannot move the global measures (the independent half car's bending, profile unknown: 8
+    ordinates of one channel, z = +4.26). The parameter and held-out tests apply as always."""
     n = len(obj.dataset.passages)
     e0 = _errors(current.residuals, form, offsets)["all"]
     e1 = _errors(res.evaluation.residuals, form, offsets)["all"]
     joint = fitted is not c
     gain = (float(current.vector @ current.vector) if joint else res.cost_start) - res.cost
-    if gain <= threshold:
+    resolved = None
+    if (gain <= threshold or e0 - e1 < min_improvement) and band is not None and gain > 0.0:
+        resolved = band(res.evaluation)
+    if gain <= threshold and resolved is None:
         return Rejected(
             c.label,
             f"improvement {gain:.3g} of |r|^2 not above the clean-data threshold {threshold:.3g}",
             gain,
         )
-    if e0 - e1 < min_improvement:
+    if e0 - e1 < min_improvement and resolved is None:
         return Rejected(c.label, f"e_all falls by {e0 - e1:.3g} only (< {min_improvement:g})", gain)
     ent = layout(c, n)
     xc, sc = res.x[first : first + len(ent)], res.std[first : first + len(ent)]
@@ -1065,7 +1125,10 @@ def _judge(
     base_scenarios = [obj.sim.scenario_for(Job(p)) for p in range(n)]
     overrides = [fitted.overrides(values[p], base_scenarios[p]) for p in range(n)]
     params, unc = _named(obj, c, xc, sc)
-    return AcceptedEffect(c, params, unc, gain, held or [], overrides, held_channels, held_detail)
+    return AcceptedEffect(
+        c, params, unc, gain, held or [], overrides, held_channels, held_detail,
+        evidence=resolved or "gain",
+    )  # fmt: skip
 
 
 def _held_out(

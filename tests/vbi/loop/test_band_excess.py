@@ -138,3 +138,57 @@ def test_a_significant_band_starts_the_body_mode_of_the_independent_half_car(tmp
         if c.effect == "car_body_flexibility"
     )
     assert body.prior == 0.0
+
+
+def _with_model(record, factor, band=(9.8, 10.5), channel="body"):
+    """``record`` against a model whose expected spectrum is ``factor`` times the declared
+    one on ``band`` of ``channel`` (every channel and frequency with ``band=None``)."""
+    out = []
+    for p in record:
+        chans = {}
+        for c, cr in p.channels.items():
+            t = cr.whittle
+            on = (
+                np.ones(t.frequency_hz.size, bool)
+                if band is None
+                else ((t.frequency_hz >= band[0]) & (t.frequency_hz <= band[1]))
+            )
+            s = np.where(on & (band is None or c == channel), factor * t.expected, t.expected)
+            chans[c] = SimpleNamespace(
+                whittle=WhittleTerms(t.frequency_hz, t.periodogram, s, t.noise, 3, t.dof)
+            )
+        out.append(SimpleNamespace(channels=chans))
+    return out
+
+
+def test_a_fit_that_holds_the_band_removes_it_and_a_level_change_does_not():
+    # driver._band_evidence, the acceptance of a fit on a significant band's evidence: the
+    # fitted model's band gate (the same clean draws) passes no band, and the gate's window
+    # scores within the clean draws' largest |z|. A factor 8 on the body channel's 9.8-10.5
+    # Hz: a model holding the factor (a mode there) removes the band; a level change of every
+    # channel (x 1.3, 1.1 dB) or a factor 8 on the right band of another channel do not.
+    # window_score over the gate's window is the gate's z. Measured: the gate passed 65 of 100
+    # records; the mode removes the band in all 65, the level in 0, the wrong channel in 0
+    from vbi.loop.band_excess import window_score
+    from vbi.loop.driver import _band_evidence
+
+    rng = np.random.default_rng(11)
+    obj = SimpleNamespace(form="whittle", channels=CHANNELS)
+    seen = mode = level = wrong = 0
+    for _ in range(100):
+        cal = SimpleNamespace(residual_sets=[_record(rng) for _ in range(8)])
+        rec = _record(rng, factor=8.0)
+        gate = band_gate(rec, cal.residual_sets, CHANNELS)
+        if not gate.significant:
+            continue
+        seen += 1
+        e = gate.excess
+        assert window_score(rec, e.channel, e.low_hz, e.high_hz) == pytest.approx(e.z, rel=1e-12)
+        resolves = _band_evidence(obj, cal, gate, 0.95)
+        mode += resolves(SimpleNamespace(residuals=_with_model(rec, 8.0))) is not None
+        level += resolves(SimpleNamespace(residuals=_with_model(rec, 1.3, None))) is not None
+        wrong += (
+            resolves(SimpleNamespace(residuals=_with_model(rec, 8.0, channel="axle"))) is not None
+        )
+    assert seen >= 50, seen  # 65 measured: a binomial 3 sd below
+    assert mode >= seen - 2 and level == 0 and wrong == 0, (seen, mode, level, wrong)

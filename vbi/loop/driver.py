@@ -775,11 +775,13 @@ def _band(obj: Objective, ev: Evaluation, cal: _Calibration, quantile: float) ->
 
 def _band_evidence(
     obj: Objective, cal: _Calibration, gate: BandGate, quantile: float
-) -> Callable[[Evaluation], str | None]:
+) -> Callable[[Evaluation], tuple[bool, str]]:
     """The test of a fit against the significant band-local excess ``gate`` of the current
     model: the fitted model ``ev`` resolves it when its own band gate (against the same clean
     draws) passes no band, and the gate's window on its channel scores within the clean
-    draws' largest ``|z|`` there. Returns the evidence for the report, or None.
+    draws' largest ``|z|`` there (a global level change makes the gate pass no band in a third
+    of the records of ``test_band_excess.py``, and leaves the window). Returns whether it
+    does, and the evidence for the report (or why not, for the rejection).
 
     The band gate has taken the look over every window and channel into account (its Gumbel
     law of the clean draws' maxima, :func:`vbi.loop.band_excess.band_gate`), so removing the
@@ -790,18 +792,20 @@ def _band_evidence(
     clean record)."""
     e = gate.excess
 
-    def resolves(ev: Evaluation) -> str | None:
+    def resolves(ev: Evaluation) -> tuple[bool, str]:
         after = _band(obj, ev, cal, quantile)
-        if after is not None and after.significant:
-            return None
         z = window_score(ev.residuals, e.channel, e.low_hz, e.high_hz)
+        what = (
+            f"{e.channel} {e.low_hz:.3g}-{e.high_hz:.3g} Hz, z {e.z:+.3g} -> {z:+.3g} (clean "
+            f"draws' largest |z| {gate.clean_max:.3g})"
+        )
+        if after is not None and after.significant:
+            return False, f"{what}; after the fit a band passes the gate: {after.describe()}"
         if not math.isfinite(z) or abs(z) > gate.clean_max:
-            return None
-        return (
-            f"band-local excess removed: {e.channel} {e.low_hz:.3g}-{e.high_hz:.3g} Hz, z "
-            f"{e.z:+.3g} -> {z:+.3g} (clean draws' largest |z| {gate.clean_max:.3g}; P = "
-            f"{gate.probability:.2g} x {gate.n_channels} channels before, no band past the "
-            "gate after)"
+            return False, f"{what}: the window is not within its clean draws"
+        return True, (
+            f"band-local excess removed: {what}; P = {gate.probability:.2g} x "
+            f"{gate.n_channels} channels before, no band past the gate after"
         )
 
     return resolves
@@ -979,7 +983,7 @@ def _try(
     *,
     accepted: Sequence[AcceptedEffect] = (),
     declared: list[dict] | None = None,
-    band: Callable[[Evaluation], str | None] | None = None,
+    band: Callable[[Evaluation], tuple[bool, str]] | None = None,
 ) -> AcceptedEffect | Rejected:
     """Fit ``c`` and apply the three acceptance tests (module docstring); with ``accepted``
     effects, ``c`` is fitted alone (the greedy step, the others held) and then together with
@@ -1056,7 +1060,7 @@ def _judge(
     offsets: dict[str, float] | None,
     without: dict[int, Evaluation] | None = None,
     *,
-    band: Callable[[Evaluation], str | None] | None = None,
+    band: Callable[[Evaluation], tuple[bool, str]] | None = None,
 ) -> AcceptedEffect | Rejected:
     """The acceptance tests of ``c`` fitted as ``fitted`` (``c`` itself, or a joint candidate
     whose entries from ``first`` on are ``c``'s, with ``without`` the current model on each
@@ -1073,17 +1077,21 @@ def _judge(
     e1 = _errors(res.evaluation.residuals, form, offsets)["all"]
     joint = fitted is not c
     gain = (float(current.vector @ current.vector) if joint else res.cost_start) - res.cost
-    resolved = None
+    resolved, why = None, ""
     if (gain <= threshold or e0 - e1 < min_improvement) and band is not None and gain > 0.0:
-        resolved = band(res.evaluation)
+        ok, text = band(res.evaluation)
+        resolved, why = (text, "") if ok else (None, f"; the band is not removed: {text}")
     if gain <= threshold and resolved is None:
         return Rejected(
             c.label,
-            f"improvement {gain:.3g} of |r|^2 not above the clean-data threshold {threshold:.3g}",
+            f"improvement {gain:.3g} of |r|^2 not above the clean-data threshold "
+            f"{threshold:.3g}{why}",
             gain,
         )
     if e0 - e1 < min_improvement and resolved is None:
-        return Rejected(c.label, f"e_all falls by {e0 - e1:.3g} only (< {min_improvement:g})", gain)
+        return Rejected(
+            c.label, f"e_all falls by {e0 - e1:.3g} only (< {min_improvement:g}){why}", gain
+        )
     ent = layout(c, n)
     xc, sc = res.x[first : first + len(ent)], res.std[first : first + len(ent)]
     nulls = [(i, p) for i, (p, own) in enumerate(ent) if p.null is not None and own is None]

@@ -185,10 +185,8 @@ def test_a_fit_that_holds_the_band_removes_it_and_a_level_change_does_not():
         e = gate.excess
         assert window_score(rec, e.channel, e.low_hz, e.high_hz) == pytest.approx(e.z, rel=1e-12)
         resolves = _band_evidence(obj, cal, gate, 0.95)
-        mode += resolves(SimpleNamespace(residuals=_with_model(rec, 8.0))) is not None
-        level += resolves(SimpleNamespace(residuals=_with_model(rec, 1.3, None))) is not None
-        wrong += (
-            resolves(SimpleNamespace(residuals=_with_model(rec, 8.0, channel="axle"))) is not None
-        )
+        mode += resolves(SimpleNamespace(residuals=_with_model(rec, 8.0)))[0]
+        level += resolves(SimpleNamespace(residuals=_with_model(rec, 1.3, None)))[0]
+        wrong += resolves(SimpleNamespace(residuals=_with_model(rec, 8.0, channel="axle")))[0]
     assert seen >= 50, seen  # 65 measured: a binomial 3 sd below
     assert mode >= seen - 2 and level == 0 and wrong == 0, (seen, mode, level, wrong)

@@ -48,9 +48,10 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from scipy.stats import norm
 
 from vbi.loop.band import band_limit, lowpass
-from vbi.loop.band_excess import BandGate, band_family, band_gate, window_score
+from vbi.loop.band_excess import GATE_SHARE, BandGate, band_family, band_gate, window_score
 from vbi.loop.character import describe
 from vbi.loop.dataset import Dataset, load_dataset
 from vbi.loop.effects import Candidate, candidates, expand, layout, vehicle_model
@@ -791,6 +792,9 @@ def _band_evidence(
     +4.26, a gain of 0.009 of |r|^2, within the body mode's own chance of about 0.009 on a
     clean record)."""
     e = gate.excess
+    # one fixed window now, no scan: its score is N(0, 1) on clean ordinates, and the gate's
+    # per-channel level (two-sided) bounds it
+    limit = float(norm.isf(0.5 * GATE_SHARE * (1.0 - quantile) / max(gate.n_channels, 1)))
 
     def resolves(ev: Evaluation) -> tuple[bool, str]:
         after = _band(obj, ev, cal, quantile)
@@ -801,8 +805,8 @@ def _band_evidence(
         )
         if after is not None and after.significant:
             return False, f"{what}; after the fit a band passes the gate: {after.describe()}"
-        if not math.isfinite(z) or abs(z) > gate.clean_max:
-            return False, f"{what}: the window is not within its clean draws"
+        if not math.isfinite(z) or abs(z) > limit:
+            return False, f"{what}: the window still passes {limit:.3g}, the gate's level"
         return True, (
             f"band-local excess removed: {what}; P = {gate.probability:.2g} x "
             f"{gate.n_channels} channels before, no band past the gate after"

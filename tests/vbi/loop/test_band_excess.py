@@ -168,7 +168,9 @@ def test_a_fit_that_holds_the_band_removes_it_and_a_level_change_does_not():
     # Hz: a model holding the factor (a mode there) removes the band; a level change of every
     # channel (x 1.3, 1.1 dB) or a factor 8 on the right band of another channel do not.
     # window_score over the gate's window is the gate's z. Measured: the gate passed 65 of 100
-    # records; the mode removes the band in all 65, the level in 0, the wrong channel in 0
+    # records; the mode removes the band in all 65 (at half its factor in 43, a quarter in 2),
+    # the level in 0 (x 2 in 3: its other windows fall below the gate's level too), the wrong
+    # channel in 0
     from vbi.loop.band_excess import window_score
     from vbi.loop.driver import _band_evidence
 

@@ -779,10 +779,14 @@ def _band_evidence(
 ) -> Callable[[Evaluation], tuple[bool, str]]:
     """The test of a fit against the significant band-local excess ``gate`` of the current
     model: the fitted model ``ev`` resolves it when its own band gate (against the same clean
-    draws) passes no band, and the gate's window on its channel scores within the clean
-    draws' largest ``|z|`` there (a global level change makes the gate pass no band in a third
-    of the records of ``test_band_excess.py``, and leaves the window). Returns whether it
-    does, and the evidence for the report (or why not, for the rejection).
+    draws) passes no band, and the gate's window, now one fixed window (no scan: its score is
+    N(0, 1) on clean ordinates), scores within the gate's per-channel level, two-sided (3.02
+    for four channels at the 95 % quantile). The second condition matters: a global level
+    change makes the gate pass no band in a third of the records of ``test_band_excess.py``
+    and leaves the window. Returns whether the fit resolves the band, and the evidence for
+    the report (or why not, for the rejection). On the independent half car's bending the
+    fit's path went from z = +1.39 at 9.52 Hz to +2.7 at 9.31 Hz, its gain flat (0.0158 to
+    0.0177 of |r|^2): the clean draws' largest scan score, 2.65, cut that path.
 
     The band gate has taken the look over every window and channel into account (its Gumbel
     law of the clean draws' maxima, :func:`vbi.loop.band_excess.band_gate`), so removing the

@@ -194,11 +194,13 @@ def test_profile_unknown_out_of_round_wheel_is_found_with_its_order(tmp_path):
 @pytest.mark.slow
 @pytest.mark.xfail(
     strict=True,
-    reason="the bending is seen but cannot be claimed: its band passes the band gate (body "
-    "9.89-10.5 Hz, z = +4.26, P = 0.001 x 4), but the whole residual above its noise floor "
-    "(0.097 of |r|^2) is within the chance threshold 0.0997 that the level candidate's "
-    "clean draws set (margin 3 x the largest of any screened candidate): verdict "
-    "unexplained, the band named (measured 2026-12-24)",
+    reason="the bending is seen but its fit leaves the band: the band gate passes it (body "
+    "9.89-10.5 Hz, z = +4.26, P = 0.001 x 4); the body mode's fit from the band's 10.19 Hz "
+    "moves down a flat valley of the global deviance (gain 0.0158 of |r|^2 at 9.52 Hz with "
+    "the window at z = +1.39, 0.0188 at the end with z = +3.1) and ends past the gate's "
+    "level 3.02 for the window, so the band's evidence cannot accept it, and its gain is "
+    "within the chance threshold 0.0997: verdict unexplained, the band named "
+    "(measured 2026-12-24)",
 )
 def test_profile_unknown_car_body_bending_is_found_within_5_percent(tmp_path):
     # the independent model's 9.5 Hz, 2 % bending mode of a uniform 15.5 m body, seen by the
@@ -213,8 +215,16 @@ def test_profile_unknown_car_body_bending_is_found_within_5_percent(tmp_path):
     # the residual above its noise floor, 0.097 of |r|^2, is within the chance threshold
     # 0.0997 (3 x the level direction's largest clean gain 0.033: one profile draw's level
     # against another's), so no candidate can pass: nothing added, verdict unexplained with
-    # the band listed. Judged against its own clean gains (a per-candidate threshold, with a
-    # union bound over the candidates) the body mode could pass; not built
+    # the band listed. A per-candidate threshold would not pass it either: the body mode's own
+    # clean draws' largest gain is 0.0102 of |r|^2, above its screened gain 0.00896 (measured
+    # 2026-12-24). With the band's evidence (driver._band_evidence: a fit that removes the
+    # band is accepted whatever its global gain; 2026-12-24, 1 worker, load 2: xfailed in 1797
+    # s, 663 simulations, 540 of them the body mode's fit): the fit from the screen's step
+    # (9.74 Hz, window z +0.60, gain 0.00896) drifts down (9.52 Hz: z +1.39, gain 0.0158;
+    # 9.35 Hz: +2.62, 0.0175; 9.31 Hz: +2.70, 0.0177) and ends with the window at z = +3.1,
+    # past 3.02, gain 0.0188: rejected, the log saying so. What would pass it: a fit that
+    # keeps the band removed (the global gain maximized subject to the window's score within
+    # the gate's level), whose end on this path lies near 9.3-9.5 Hz, within 5 % of 9.5
     report = _loop(_dataset(tmp_path, "bend_u", "car_body_bending", known=False))
     assert report.form == "whittle"
     first = _first(report, "car_body_flexibility")

@@ -20,7 +20,7 @@ resonance), in the signatures' order until :func:`screen_stop` ends the screenin
    and, with an unknown profile, fresh irregularity draws), times a margin, and a floor of
    practical size; with the profile unknown and a band-local excess past its gate
    (:mod:`vbi.loop.band_excess`), a fit that removes the band passes this test on that
-   evidence instead (:func:`_band_evidence`).
+   evidence instead (``_band_evidence``).
 
 It then adds the effect to the model and looks for the next one; it stops when none passes or
 the error is at the level of clean data. The verdict follows the calibration (issue 21): the
@@ -97,7 +97,7 @@ class AcceptedEffect:
     refit: dict[str, Any] = field(default_factory=dict)
     #: what resolved it beyond chance: ``"gain"`` (its gain past the chance threshold and
     #: ``e_all`` down by ``min_improvement``), or the band-local excess its fit removed
-    #: (:func:`_band_evidence`)
+    #: (``_band_evidence``)
     evidence: str = "gain"
 
 
@@ -997,7 +997,7 @@ def _try(
     effects, ``c`` is fitted alone (the greedy step, the others held) and then together with
     them (the joint refit, from the greedy values), and judged by the joint fit against the
     current model. ``band`` (a significant band-local excess of the current model, the
-    Whittle form): :func:`_band_evidence`, which :func:`_judge` consults for a gain the
+    Whittle form): ``_band_evidence``, which :func:`_judge` consults for a gain the
     global tests do not resolve."""
     n = len(obj.dataset.passages)
     try:
@@ -1074,7 +1074,7 @@ def _judge(
     whose entries from ``first`` on are ``c``'s, with ``without`` the current model on each
     passage alone), against the ``current`` model.
 
-    With ``band`` (:func:`_band_evidence` of a significant band-local excess), a gain within
+    With ``band`` (``_band_evidence`` of a significant band-local excess), a gain within
     the chance threshold, or an ``e_all`` that falls by less than ``min_improvement``, is
     still accepted when the fit removes the band: the band gate has already taken the look
     over every window and channel into account, and a change confined to a few ordinates

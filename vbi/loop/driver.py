@@ -1001,7 +1001,8 @@ def _try(
     global tests do not resolve."""
     n = len(obj.dataset.passages)
     try:
-        res = fit(obj, c, passages, x0=x1)
+        keep = None if band is None else (lambda ev: band(ev)[0])
+        res = fit(obj, c, passages, x0=x1, keep=keep)
     except Exception as exc:  # noqa: BLE001 - a failed fit rejects the candidate
         return Rejected(c.label, f"fit failed: {exc}", 0.0)
     if not accepted:

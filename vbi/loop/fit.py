@@ -542,12 +542,20 @@ def fit(
     x0: np.ndarray | None = None,
     free: np.ndarray | None = None,
     max_nfev: int = 12,
+    keep: Callable[[Evaluation], bool] | None = None,
 ) -> FitResult:
     """Bounded least squares of ``candidate`` on ``passages`` (scipy ``least_squares``, trust
     region reflective, the finite-difference Jacobian of :meth:`Objective.jacobian`).
 
     ``free`` (boolean per entry) fixes the others at ``x0`` (the held-out test fits only the
     held-out passage's own parameters).
+
+    ``keep`` (a condition on the fitted model) returns, when the optimizer's end does not keep
+    it, the point of lowest ``|r|^2`` among those of its path that do (the end when none
+    does): the loop's band evidence (``vbi.loop.driver._band_evidence``), whose fit of a
+    resonance can drift along a flat valley of the global deviance out of the band it was to
+    remove (issue 21: the independent half car's bending, 9.74 to 9.3 Hz, the window's score
+    from +0.6 to +3.1). The uncertainty and ``jac`` remain the optimizer's at its end.
     """
     passages = list(passages)
     n = len(obj.dataset.passages)
@@ -599,6 +607,12 @@ def fit(
     )
     x = full(sol.x)
     ev = cache.get(x.tobytes()) or obj.evaluate(candidate, x, passages)
+    if keep is not None and not keep(ev):
+        # the best point of the path that keeps the condition (a band removed)
+        held = [(float(e.vector @ e.vector), k) for k, e in cache.items() if keep(e)]
+        if held:
+            _, k = min(held)
+            x, ev = np.frombuffer(k, dtype=float).copy(), cache[k]
     std = np.zeros(len(ent))
     j = np.asarray(sol.jac)
     jac_full = np.zeros((j.shape[0], len(ent)))

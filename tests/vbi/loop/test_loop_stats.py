@@ -15,7 +15,8 @@ What is asserted, from the issue:
 - the level change the report states it can claim: twice it is found, a quarter of it is not
   claimed (and clean records get nothing);
 - with the profile known, the independent model's car-body bending is found within 5 % in
-  frequency and 20 % in damping, the error cut by at least 70 %.
+  frequency and 20 % in damping, the error cut by at least 70 %; with it unknown, within 5 %
+  in frequency, on the evidence of the band it removes.
 """
 
 from __future__ import annotations
@@ -157,6 +158,8 @@ def test_profile_known_car_body_bending_of_the_independent_model_is_found(tmp_pa
     report = _loop(_dataset(tmp_path, "bend", "car_body_bending"))
     first = _first(report, "car_body_flexibility")
     assert first.parameters["frequency_hz"] == pytest.approx(9.5, rel=0.05)
+    assert first.evidence.startswith("band-local excess removed")
+    assert report.verdict == "explained"
     assert first.parameters["damping_ratio"] == pytest.approx(0.02, rel=0.20)
     assert report.error_after["all"] <= 0.3 * report.error_before["all"]
 
@@ -192,16 +195,6 @@ def test_profile_unknown_out_of_round_wheel_is_found_with_its_order(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="the bending is seen but its fit leaves the band: the band gate passes it (body "
-    "9.89-10.5 Hz, z = +4.26, P = 0.001 x 4); the body mode's fit from the band's 10.19 Hz "
-    "moves down a flat valley of the global deviance (gain 0.0158 of |r|^2 at 9.52 Hz with "
-    "the window at z = +1.39, 0.0188 at the end with z = +3.1) and ends past the gate's "
-    "level 3.02 for the window, so the band's evidence cannot accept it, and its gain is "
-    "within the chance threshold 0.0997: verdict unexplained, the band named "
-    "(measured 2026-12-24)",
-)
 def test_profile_unknown_car_body_bending_is_found_within_5_percent(tmp_path):
     # the independent model's 9.5 Hz, 2 % bending mode of a uniform 15.5 m body, seen by the
     # accelerometer above the front suspension (0.016-0.023 m/s^2 against 0.01 noise).
@@ -224,11 +217,19 @@ def test_profile_unknown_car_body_bending_is_found_within_5_percent(tmp_path):
     # 9.35 Hz: +2.62, 0.0175; 9.31 Hz: +2.70, 0.0177) and ends with the window at z = +3.1,
     # past 3.02, gain 0.0188: rejected, the log saying so. What would pass it: a fit that
     # keeps the band removed (the global gain maximized subject to the window's score within
-    # the gate's level), whose end on this path lies near 9.3-9.5 Hz, within 5 % of 9.5
+    # the gate's level), whose end on this path lies near 9.3-9.5 Hz, within 5 % of 9.5.
+    # With that (vbi.loop.fit.fit's keep: the best point of the optimizer's path that keeps
+    # the band removed; 2026-12-24, 1 worker, load 2: passed in 1896 s, 660 simulations): the
+    # optimizer's end left the band, its best point that keeps it removed is 9.192 Hz (-3.2
+    # %), damping 0.0229, modal mass 8967 kg, length 15.49 m, the window's z +4.26 -> +2.93
+    # (within 3.02); e_all 0.3112 -> 0.2874 (level 0.370); verdict explained. It sits near
+    # the constraint's edge: the frequency is set by where the path crosses z = 3.02
     report = _loop(_dataset(tmp_path, "bend_u", "car_body_bending", known=False))
     assert report.form == "whittle"
     first = _first(report, "car_body_flexibility")
     assert first.parameters["frequency_hz"] == pytest.approx(9.5, rel=0.05)
+    assert first.evidence.startswith("band-local excess removed")
+    assert report.verdict == "explained"
 
 
 @pytest.mark.slow
